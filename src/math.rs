@@ -37,13 +37,19 @@ pub fn skew(v: DVec3) -> DMat3 {
 }
 
 /// Rotation vector (axis × angle) of a unit quaternion, angle in (−π, π].
+///
+/// `θ = 2 atan2(|v|, w)` with `v` the vector part, `r = v θ/|v|`; accurate
+/// down to the smallest angles (glam's `to_axis_angle` returns zero below
+/// |v| = 1e-8, i.e. 2e-8 rad, which would put a dead zone into every
+/// rotational spring and loop-closure error).
 pub fn rotation_vector(q: DQuat) -> DVec3 {
     let q = if q.w < 0.0 { -q } else { q };
-    let (axis, angle) = q.to_axis_angle();
-    if angle.abs() < 1e-300 {
+    let v = DVec3::new(q.x, q.y, q.z);
+    let s = v.length();
+    if s < 1e-300 {
         DVec3::ZERO
     } else {
-        axis * angle
+        v * (2.0 * s.atan2(q.w) / s)
     }
 }
 
@@ -137,5 +143,18 @@ mod tests {
     fn rotation_vector_round_trip() {
         let v = DVec3::new(0.2, -0.4, 1.3);
         assert!((rotation_vector(quat_from_rotation_vector(v)) - v).length() < 1e-12);
+    }
+
+    #[test]
+    fn rotation_vector_of_tiny_rotations_has_no_dead_zone() {
+        // A rotation of 1e-10 rad: the quaternion is (sin(θ/2) n, cos(θ/2)),
+        // built directly so the reference does not depend on the code under test.
+        for theta in [1e-14, 1e-10, 3e-9, 1e-6] {
+            let n = DVec3::new(0.6, 0.0, -0.8);
+            let h = 0.5 * theta;
+            let q = DQuat::from_xyzw(n.x * h.sin(), n.y * h.sin(), n.z * h.sin(), h.cos());
+            let r = rotation_vector(q);
+            assert!((r - n * theta).length() < 1e-12 * theta, "{theta}: {r}");
+        }
     }
 }
