@@ -104,6 +104,27 @@ pub enum Command {
         #[arg(long)]
         no_equilibrium: bool,
     },
+    /// Run the scenario and print peak, RMS and ISO 2631-1 weighted RMS of acceleration channels.
+    Ride {
+        #[command(flatten)]
+        m: ModelArgs,
+        /// Simulated duration [s] (overrides scenario.duration).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Channels or sensors, comma separated (default: every acceleration channel).
+        #[arg(long, value_delimiter = ',')]
+        channels: Vec<String>,
+        /// Leave the first S seconds out of the statistics.
+        #[arg(long, default_value_t = 0.0)]
+        skip: f64,
+        /// Also write the table as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+        #[arg(long)]
+        no_equilibrium: bool,
+    },
     /// Export the continuous-time state-space model (A, B, C, D) as JSON.
     Linearize {
         #[command(flatten)]
@@ -273,6 +294,34 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 plot.as_deref(),
                 verify,
             )
+        }
+        Command::Ride {
+            m,
+            duration,
+            channels,
+            skip,
+            csv,
+            json,
+            no_equilibrium,
+        } => {
+            let extra: Vec<String> = duration
+                .map(|d| format!("scenario.duration={d}"))
+                .into_iter()
+                .collect();
+            let model = load(&m, &extra)?;
+            let r = crate::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r).expect("serializable"));
+            } else {
+                print!("{}", r.table());
+            }
+            if let Some(p) = csv {
+                write_file(&p, &r.csv(&model.provenance.lines()))?;
+                if !json {
+                    println!("wrote {}", p.display());
+                }
+            }
+            Ok(0)
         }
         Command::Linearize {
             m,

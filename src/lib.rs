@@ -50,6 +50,7 @@ pub mod math;
 pub mod model;
 pub mod rail;
 pub mod record;
+pub mod ride;
 pub mod sensor;
 pub mod signal;
 pub mod sim;

@@ -15,6 +15,7 @@ pub mod input_force;
 pub mod joint_spring;
 pub mod point_tyre;
 pub mod spring_damper;
+pub mod three_axis_tyre;
 
 use crate::math::*;
 

@@ -133,6 +133,33 @@ pub enum ElementDesc {
         #[serde(default)]
         group: Option<String>,
     },
+    /// Three-direction linear tyre from the rim to the road: vertical at the
+    /// lowest point of the wheel from the road height of its slot (lift-off
+    /// optional), longitudinal and lateral from the rim's URDF-pose contact
+    /// point to a ground anchor (see [`crate::force::three_axis_tyre`]).
+    ThreeAxisTyre {
+        rim: String,
+        /// Wheel centre in the rim link frame [m].
+        centre: [f64; 3],
+        /// Spin axis in the rim link frame.
+        axis: [f64; 3],
+        /// Unloaded radius [m].
+        radius: f64,
+        /// Vertical (radial) stiffness [N/m].
+        radial_stiffness: f64,
+        /// Lateral (world y) stiffness [N/m].
+        lateral_stiffness: f64,
+        /// Longitudinal (circumferential, world x) stiffness [N/m].
+        circumferential_stiffness: f64,
+        /// [N s/m]
+        radial_damping: f64,
+        lateral_damping: f64,
+        circumferential_damping: f64,
+        /// `true`: no pull and no horizontal grip while the point is above the road.
+        lift_off: bool,
+        #[serde(default)]
+        group: Option<String>,
+    },
 }
 
 impl ElementDesc {
@@ -142,6 +169,7 @@ impl ElementDesc {
             ElementDesc::JointSpring { .. } => "joint_spring",
             ElementDesc::Bushing { .. } => "bushing",
             ElementDesc::PointTyre { .. } => "point_tyre",
+            ElementDesc::ThreeAxisTyre { .. } => "three_axis_tyre",
         }
     }
     pub fn group(&self) -> Option<&str> {
@@ -149,7 +177,8 @@ impl ElementDesc {
             ElementDesc::SpringDamper { group, .. }
             | ElementDesc::JointSpring { group, .. }
             | ElementDesc::Bushing { group, .. }
-            | ElementDesc::PointTyre { group, .. } => group.as_deref(),
+            | ElementDesc::PointTyre { group, .. }
+            | ElementDesc::ThreeAxisTyre { group, .. } => group.as_deref(),
         }
     }
 }
@@ -364,6 +393,11 @@ pub struct ScenarioDesc {
     /// rapier substeps per step (default 1).
     #[serde(default)]
     pub substeps: Option<usize>,
+    /// Projected Gauss–Seidel iterations per substep of rapier's joint
+    /// (loop-closure) solver (default 1, rapier's default); more iterations
+    /// keep the loop gap smaller where loops are coupled.
+    #[serde(default)]
+    pub pgs_iterations: Option<usize>,
     /// Initial offsets from the start state (default: none).
     #[serde(default)]
     pub initial: Option<InitialDesc>,

@@ -11,6 +11,7 @@
 //! Body 0 is the fixed ground (`"world"`).
 
 pub mod description;
+pub mod extends;
 pub mod overrides;
 pub mod urdf;
 
@@ -128,8 +129,25 @@ pub struct Model {
 pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::input(path, format!("cannot read description: {e}")))?;
+    // A description that extends another is merged first (see `extends`).
+    let mut bases = Vec::new();
+    let mut merged = None;
+    if let Ok(t) = toml::from_str::<toml::Table>(&text) {
+        if extends::extends(&t) {
+            let (m, b) = extends::resolve(path, t)?;
+            merged = Some(m);
+            bases = b;
+        }
+    }
     // First read the file as written, so errors carry its line numbers.
-    let desc: Description = toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?;
+    let desc: Description = match &merged {
+        None => toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?,
+        Some(m) => {
+            use serde::Deserialize;
+            Description::deserialize(toml::Value::Table(m.clone()))
+                .map_err(|e| Error::input(path, format!("{} (after merging its extends chain)", e.message())))?
+        }
+    };
     let overrides: Vec<overrides::Override> = sets
         .iter()
         .map(|s| overrides::parse(s))
@@ -137,8 +155,10 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
     let desc = if overrides.is_empty() {
         desc
     } else {
-        let mut table: toml::Table =
-            toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?;
+        let mut table: toml::Table = match merged {
+            Some(m) => m,
+            None => toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?,
+        };
         let existed = overrides::apply(&mut table, &overrides)?;
         use serde::Deserialize;
         Description::deserialize(toml::Value::Table(table)).map_err(|e| {
@@ -157,6 +177,9 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
         })?
     };
     let mut m = build(desc, path)?;
+    for b in &bases {
+        m.provenance.add_file(b)?;
+    }
     m.provenance.overrides = sets.to_vec();
     Ok(m)
 }
@@ -490,6 +513,9 @@ impl Model {
         }
         if s.substeps == Some(0) {
             return bad("substeps", "must be ≥ 1");
+        }
+        if s.pgs_iterations == Some(0) {
+            return bad("pgs_iterations", "must be ≥ 1");
         }
         Ok(())
     }

@@ -8,6 +8,7 @@ use crate::force::input_force::InputForce;
 use crate::force::joint_spring::{JointAxisKind, JointSpring};
 use crate::force::point_tyre::PointTyre;
 use crate::force::spring_damper::SpringDamper;
+use crate::force::three_axis_tyre::ThreeAxisTyre;
 use crate::model::BodyParent;
 use crate::model::description::{ElementDesc, InputDesc, LoopKind};
 use crate::model::urdf::JointKind;
@@ -105,6 +106,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     // One substep unless the description asks for more: each substep redoes the
     // multibody mass matrix, and explicit element forces are held over the step anyway.
     phys.integration_parameters.num_solver_iterations = s.substeps.unwrap_or(1);
+    phys.integration_parameters.num_internal_pgs_iterations = s.pgs_iterations.unwrap_or(1);
     // rapier caps body speed (400 m/s by default) and per-step rotation for
     // game stability; both would clip physics, so they are lifted.
     phys.integration_parameters.normalized_max_linear_velocity = f64::MAX;
@@ -525,6 +527,83 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     radius: *radius,
                     k: *stiffness,
                     c: *damping,
+                    slot,
+                }));
+            }
+            ElementDesc::ThreeAxisTyre {
+                rim,
+                centre,
+                axis,
+                radius,
+                radial_stiffness,
+                lateral_stiffness,
+                circumferential_stiffness,
+                radial_damping,
+                lateral_damping,
+                circumferential_damping,
+                lift_off,
+                group,
+            } => {
+                for (key, v) in [
+                    ("radial_stiffness", radial_stiffness),
+                    ("lateral_stiffness", lateral_stiffness),
+                    ("circumferential_stiffness", circumferential_stiffness),
+                    ("radial_damping", radial_damping),
+                    ("lateral_damping", lateral_damping),
+                    ("circumferential_damping", circumferential_damping),
+                ] {
+                    finite(*v, key, true)?;
+                }
+                if !(*radius > 0.0 && radius.is_finite()) {
+                    return Err(Error::input(
+                        &model.path,
+                        format!("{what}: radius must be > 0"),
+                    ));
+                }
+                let lr = model.resolve_link(rim, &what)?;
+                if lr.body == 0 {
+                    return Err(Error::input(
+                        &model.path,
+                        format!("{what}: the rim cannot be the ground"),
+                    ));
+                }
+                let a_l = DVec3::from_array(*axis);
+                if !(a_l.length() > 1e-9 && a_l.is_finite()) {
+                    return Err(Error::input(
+                        &model.path,
+                        format!("{what}: axis must be a non-zero vector"),
+                    ));
+                }
+                let centre_b = model.point_in_body(lr, *centre);
+                let axis_b = lr.x_body_link.rotation * a_l.normalize();
+                let x0 = model.bodies[lr.body].x_world_body0;
+                let a_w = x0.rotation * axis_b;
+                if a_w.z.abs() > 0.999 {
+                    return Err(Error::input(
+                        &model.path,
+                        format!("{what}: the spin axis is vertical at the URDF pose; a tyre needs a wheel standing on the road"),
+                    ));
+                }
+                let p0 = crate::force::three_axis_tyre::lowest_point(
+                    tp(&x0, centre_b),
+                    a_w,
+                    *radius,
+                );
+                let slot = n_slots;
+                n_slots += 1;
+                tyre_slots.push((name.clone(), slot));
+                elements.push(Box::new(ThreeAxisTyre {
+                    name: name.clone(),
+                    group: group.clone(),
+                    rim: lr.body,
+                    centre_b,
+                    axis_b,
+                    radius: *radius,
+                    material_b: tp(&x0.inverse(), p0),
+                    anchor: [p0.x, p0.y],
+                    k: DVec3::new(*circumferential_stiffness, *lateral_stiffness, *radial_stiffness),
+                    c: DVec3::new(*circumferential_damping, *lateral_damping, *radial_damping),
+                    lift_off: *lift_off,
                     slot,
                 }));
             }

@@ -1,0 +1,198 @@
+//! `extends = "base.toml"`: a description that changes a few values of another.
+//!
+//! A file whose top level has `extends = "PATH"` (relative to that file) is
+//! the base description with this file's tables merged in: tables (also
+//! inline tables) merge key by key, recursively; any other value replaces the
+//! base's. An optional top-level `remove = ["loops.fl_ball", …]` lists dotted
+//! keys deleted from the base before the merge (a key that is not there is
+//! an error). A base may itself extend another (up to 8 levels; a cycle is an
+//! error). The base's `[model] urdf` is re-anchored to the extending file's
+//! folder, so the URDF is found wherever the base lives; other relative paths
+//! (a road CSV) are resolved from the extending file's folder. `--set`
+//! overrides apply after the merge.
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// Maximum depth of an `extends` chain.
+const MAX_DEPTH: usize = 8;
+
+/// Whether a parsed description table extends another.
+pub fn extends(table: &toml::Table) -> bool {
+    table.contains_key("extends")
+}
+
+/// Resolves the `extends` chain of `table` (read from `path`): the merged
+/// table and the base files read, nearest first.
+pub fn resolve(path: &Path, table: toml::Table) -> Result<(toml::Table, Vec<PathBuf>)> {
+    let mut bases = Vec::new();
+    let merged = resolve_at(path, table, Path::new(""), &mut bases, 0)?;
+    Ok((merged, bases))
+}
+
+/// `rel`: folder of `path` relative to the top file's folder.
+fn resolve_at(
+    path: &Path,
+    mut table: toml::Table,
+    rel: &Path,
+    bases: &mut Vec<PathBuf>,
+    depth: usize,
+) -> Result<toml::Table> {
+    // The URDF path as written is relative to this file; make it relative to the top file.
+    if !rel.as_os_str().is_empty() {
+        if let Some(toml::Value::Table(m)) = table.get_mut("model") {
+            if let Some(toml::Value::String(u)) = m.get_mut("urdf") {
+                *u = rel.join(&*u).to_string_lossy().into_owned();
+            }
+        }
+    }
+    let Some(ext) = table.remove("extends") else {
+        return Ok(table);
+    };
+    let toml::Value::String(ext) = ext else {
+        return Err(Error::input(
+            path,
+            "extends must be a string: the path of the base description",
+        ));
+    };
+    if depth >= MAX_DEPTH {
+        return Err(Error::input(
+            path,
+            format!("extends: more than {MAX_DEPTH} levels (a cycle?)"),
+        ));
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let base_path = dir.join(&ext);
+    if bases.iter().any(|b| same_file(b, &base_path)) || same_file(path, &base_path) {
+        return Err(Error::input(
+            path,
+            format!("extends = '{ext}': the chain of bases is a cycle"),
+        ));
+    }
+    let text = std::fs::read_to_string(&base_path).map_err(|e| {
+        Error::input(
+            path,
+            format!("extends = '{ext}': cannot read {}: {e}", base_path.display()),
+        )
+    })?;
+    let base: toml::Table = toml::from_str(&text).map_err(|e| {
+        Error::input(&base_path, e.to_string().trim_end().to_string())
+    })?;
+    bases.push(base_path.clone());
+    let base_rel = rel.join(Path::new(&ext).parent().unwrap_or(Path::new("")));
+    let mut merged = resolve_at(&base_path, base, &base_rel, bases, depth + 1)?;
+    if let Some(r) = table.remove("remove") {
+        let keys: Vec<String> = match r {
+            toml::Value::Array(a) => a
+                .into_iter()
+                .map(|v| match v {
+                    toml::Value::String(s) => Ok(s),
+                    other => Err(Error::input(
+                        path,
+                        format!("remove: entries must be dotted keys as strings (got {other})"),
+                    )),
+                })
+                .collect::<Result<_>>()?,
+            _ => {
+                return Err(Error::input(
+                    path,
+                    "remove must be an array of dotted keys, e.g. [\"loops.fl_ball\"]",
+                ));
+            }
+        };
+        for k in keys {
+            if !remove_key(&mut merged, &k) {
+                return Err(Error::input(
+                    path,
+                    format!("remove: '{k}' is not a key of the base description"),
+                ));
+            }
+        }
+    }
+    merge(&mut merged, table);
+    Ok(merged)
+}
+
+/// Deletes a dotted key; whether it existed.
+fn remove_key(t: &mut toml::Table, key: &str) -> bool {
+    match key.split_once('.') {
+        None => t.remove(key).is_some(),
+        Some((head, rest)) => match t.get_mut(head) {
+            Some(toml::Value::Table(sub)) => remove_key(sub, rest),
+            _ => false,
+        },
+    }
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Merges `over` into `base`: tables recursively, other values replaced.
+pub fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(s: &str) -> toml::Table {
+        toml::from_str(s).unwrap()
+    }
+
+    #[test]
+    fn merge_is_recursive_and_replaces_values() {
+        let mut b = table("a = 1\n[t]\nx = 1\ny = [1, 2]\n[t.u]\nz = 3\n[r]\np = { k = 1, c = 2 }\n");
+        merge(
+            &mut b,
+            table("a = 2\n[t]\ny = [5]\n[t.u]\nw = 4\n[r]\np = { c = 9 }\n[n]\nq = true\n"),
+        );
+        let want = table(
+            "a = 2\n[t]\nx = 1\ny = [5]\n[t.u]\nz = 3\nw = 4\n[r]\np = { k = 1, c = 9 }\n[n]\nq = true\n",
+        );
+        assert_eq!(b, want);
+    }
+
+    #[test]
+    fn chain_reanchors_urdf_and_detects_cycles() {
+        let d = std::env::temp_dir().join(format!("emvib_extends_{}", std::process::id()));
+        let sub = d.join("sub");
+        std::fs::create_dir_all(&sub).unwrap();
+        std::fs::write(
+            sub.join("base.toml"),
+            "[model]\nurdf = \"../u/v.urdf\"\nname = \"b\"\n[x]\nk = 1\n",
+        )
+        .unwrap();
+        std::fs::write(d.join("mid.toml"), "extends = \"sub/base.toml\"\n[x]\nk = 2\n").unwrap();
+        let top = table("extends = \"mid.toml\"\nremove = [\"model.name\"]\n[x]\nc = 3\n");
+        let (m, bases) = resolve(&d.join("top.toml"), top).unwrap();
+        assert_eq!(bases.len(), 2);
+        let model = m["model"].as_table().unwrap();
+        assert_eq!(
+            Path::new(model["urdf"].as_str().unwrap()),
+            Path::new("sub").join("../u/v.urdf")
+        );
+        assert_eq!(m["x"].as_table().unwrap()["k"].as_integer(), Some(2));
+        assert_eq!(m["x"].as_table().unwrap()["c"].as_integer(), Some(3));
+        assert!(!model.contains_key("name"), "removed before the merge");
+        let bad = table("extends = \"mid.toml\"\nremove = [\"x.nothing\"]\n");
+        let e = resolve(&d.join("top.toml"), bad).unwrap_err();
+        assert!(e.to_string().contains("x.nothing"), "{e}");
+        std::fs::write(d.join("a.toml"), "extends = \"b.toml\"\n").unwrap();
+        std::fs::write(d.join("b.toml"), "extends = \"a.toml\"\n").unwrap();
+        let e = resolve(&d.join("a.toml"), table("extends = \"b.toml\"\n")).unwrap_err();
+        assert!(e.to_string().contains("cycle"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
