@@ -149,7 +149,7 @@ mod tests {
     fn rotation_vector_of_tiny_rotations_has_no_dead_zone() {
         // A rotation of 1e-10 rad: the quaternion is (sin(θ/2) n, cos(θ/2)),
         // built directly so the reference does not depend on the code under test.
-        for theta in [1e-14, 1e-10, 3e-9, 1e-6] {
+        for theta in [1e-14f64, 1e-10, 3e-9, 1e-6] {
             let n = DVec3::new(0.6, 0.0, -0.8);
             let h = 0.5 * theta;
             let q = DQuat::from_xyzw(n.x * h.sin(), n.y * h.sin(), n.z * h.sin(), h.cos());
