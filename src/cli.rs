@@ -101,6 +101,10 @@ pub enum Command {
         /// Also estimate H1 from a time-domain run and report the largest dB difference.
         #[arg(long)]
         verify: bool,
+        /// RMS level of the --verify excitation (N, N m or m; default: 0.1 % of the
+        /// weight for forces, 1 mm for road and prescribed motion).
+        #[arg(long)]
+        verify_rms: Option<f64>,
         #[arg(long)]
         no_equilibrium: bool,
     },
@@ -271,6 +275,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
             json,
             plot,
             verify,
+            verify_rms,
             no_equilibrium,
         } => {
             if !(fmin > 0.0 && fmax > fmin && points >= 2) {
@@ -293,6 +298,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 json,
                 plot.as_deref(),
                 verify,
+                verify_rms,
             )
         }
         Command::Ride {
@@ -311,7 +317,10 @@ fn dispatch(cli: Cli) -> Result<u8> {
             let model = load(&m, &extra)?;
             let r = crate::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&r).expect("serializable"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&r).expect("serializable")
+                );
             } else {
                 print!("{}", r.table());
             }

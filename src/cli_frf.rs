@@ -17,6 +17,7 @@ pub fn report(
     json: bool,
     plot: Option<&Path>,
     verify: bool,
+    verify_rms: Option<f64>,
 ) -> Result<u8> {
     if let Some(p) = csv {
         let mut s = String::new();
@@ -66,7 +67,7 @@ pub fn report(
     let mut ver = None;
     if verify {
         let (f_lo, f_hi) = (res.freqs_hz[0].max(1.0), res.freqs_hz[res.freqs_hz.len() - 1]);
-        let r = crate::linear::verify::verify(
+        let r = crate::linear::verify::verify_at(
             std::sync::Arc::new(model.clone()),
             &res.input,
             &res.outputs,
@@ -74,6 +75,7 @@ pub fn report(
             f_hi,
             20.0,
             model.desc.scenario.seed,
+            verify_rms,
         )?;
         println!(
             "time-domain check: {:.1} s simulated, H1 at {} Hz sampling, compared where coherence > 0.95 over {f_lo:.2}-{f_hi:.2} Hz:",

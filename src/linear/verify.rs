@@ -9,6 +9,16 @@
 //! model's weight RMS, road inputs at 1 mm RMS, prescribed motion at 1 mm RMS
 //! displacement (the body then moves kinematically; the input signal for H1
 //! is its measured acceleration along the input direction).
+//!
+//! Start: the run begins on the linear model's periodic steady state of the
+//! multisine, `q(0) = T Σ Im(Z_k U_k)`, `q̇(0) = T Σ Im(jω_k Z_k U_k)` with
+//! `Z_k = (K − ω_k²M + jω_k C)⁻¹ (B₀ + jω_k B₁ − ω_k²B₂)` and `U_k` the line's
+//! complex amplitude (plus the prescribed body's own displacement and
+//! velocity), so that lightly damped modes do not leave a start-up transient
+//! in the analysed record (a mode of damping ratio ζ decays over `1/(ζω)`,
+//! far longer than the one-period settling for ζ ≈ 0.002 at 2 Hz). The time
+//! domain is still the nonlinear simulation: an error of the linear model
+//! shows up as a transient and as the simulated steady state.
 
 use super::frf;
 use super::linearize::{linearize, InputQuantity};
@@ -37,8 +47,31 @@ pub struct VerifyReport {
 }
 
 /// Runs the time-domain check of the FRF from `input` to `outputs` over
-/// `[f_lo, f_hi]` with `duration` seconds of analysed excitation.
+/// `[f_lo, f_hi]` with `duration` seconds of analysed excitation, at the
+/// default excitation levels (module doc).
 pub fn verify(model: Arc<Model>, input: &str, outputs: &[String], f_lo: f64, f_hi: f64, duration: f64, seed: u64) -> Result<VerifyReport> {
+    verify_at(model, input, outputs, f_lo, f_hi, duration, seed, None)
+}
+
+/// [`verify`] with an explicit RMS level of the input signal (N, N m, m of
+/// road or m of prescribed displacement; `None`: the default levels). A
+/// smaller level keeps a model with strong kinematic nonlinearity near the
+/// input in its linear range where the outputs are far below the input.
+pub fn verify_at(
+    model: Arc<Model>,
+    input: &str,
+    outputs: &[String],
+    f_lo: f64,
+    f_hi: f64,
+    duration: f64,
+    seed: u64,
+    rms: Option<f64>,
+) -> Result<VerifyReport> {
+    if let Some(r) = rms {
+        if !(r > 0.0 && r.is_finite()) {
+            return Err(Error::input("--verify-rms", format!("{r} must be > 0")));
+        }
+    }
     let (mut w, _, _) = crate::sim::prepare(model.clone(), true)?;
     let saved = w.save_state();
     let lm = linearize(&mut w, &[input.to_string()], outputs)?;
@@ -65,10 +98,10 @@ pub fn verify(model: Arc<Model>, input: &str, outputs: &[String], f_lo: f64, f_h
     let k1 = ((f_hi * 1.05).min(0.45 * fs) / df).floor() as usize;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let lines: Vec<(f64, f64)> = (k0..=k1).map(|i| (i as f64 * df, rng.random::<f64>() * std::f64::consts::TAU)).collect();
-    let rms = match quantity {
+    let rms = rms.unwrap_or(match quantity {
         InputQuantity::Force => 1e-3 * model.total_mass() * model.gravity.length().max(1.0),
         InputQuantity::Displacement | InputQuantity::Acceleration => 1e-3,
-    };
+    });
     let amp = rms * (2.0 / lines.len().max(1) as f64).sqrt();
     let tau = std::f64::consts::TAU;
     let sig = |t: f64| -> (f64, f64) {
@@ -98,6 +131,47 @@ pub fn verify(model: Arc<Model>, input: &str, outputs: &[String], f_lo: f64, f_h
     let n_steps = (total / w.dt).round() as usize;
     if let InputKind::Prescribed { .. } = kind {
         w.activate_prescribed(k)?;
+    }
+    // Periodic steady state of the linear model at t = 0 (see module doc).
+    {
+        use num_complex::Complex64;
+        use rapier3d_f64::na::{DMatrix, DVector};
+        let li = &lm.inputs[0];
+        let r = lm.ncoords();
+        let n = w.ndofs;
+        let c = |x: f64| Complex64::new(x, 0.0);
+        let mut z0 = DVector::<f64>::zeros(r);
+        let mut zd0 = DVector::<f64>::zeros(r);
+        for &(f, ph) in &lines {
+            let om = tau * f;
+            let jw = Complex64::new(0.0, om);
+            let dm = DMatrix::from_fn(r, r, |i, j| c(lm.k[(i, j)] - om * om * lm.m[(i, j)]) + jw * lm.c[(i, j)]);
+            let rhs = DVector::from_fn(r, |i, _| c(li.b0[i] - om * om * li.b2[i]) + jw * li.b1[i]);
+            let Some(zk) = dm.lu().solve(&rhs) else { continue };
+            // u(t) = amp sin(ωt + φ) = Im(amp e^{j(ωt + φ)}).
+            let u0 = Complex64::from_polar(amp, ph);
+            for i in 0..r {
+                z0[i] += (zk[i] * u0).im;
+                zd0[i] += (zk[i] * u0 * jw).im;
+            }
+        }
+        let mut q0 = &lm.t * &z0;
+        let mut v0 = &lm.t * &zd0;
+        if let InputKind::Prescribed { body, direction } = kind {
+            let (p0, pd0) = sig(0.0);
+            let off = w.body_dof(body).expect("prescribed body is free");
+            for a in 0..3 {
+                q0[off + a] += direction[a] * p0;
+                v0[off + a] += direction[a] * pd0;
+            }
+        }
+        debug_assert_eq!(q0.len(), n);
+        let mut vel = w.velocities();
+        w.displace(q0.as_slice());
+        for (v, d) in vel.iter_mut().zip(v0.iter()) {
+            *v += d;
+        }
+        w.set_velocities(&vel);
     }
     let (mut prev_v, body_dir) = match kind {
         InputKind::Prescribed { body, direction } => (w.body_states()[body].linvel.dot(direction), Some((body, direction))),
