@@ -56,19 +56,29 @@ pub struct RideReport {
 /// Runs the scenario of `model` and reduces the chosen channels (all
 /// acceleration channels when `channels` is empty; a name selects a channel
 /// or every channel of a sensor). `skip` seconds at the start are left out.
-pub fn ride(model: Arc<Model>, channels: &[String], skip: f64, equilibrium: bool) -> Result<RideReport> {
+pub fn ride(
+    model: Arc<Model>,
+    channels: &[String],
+    skip: f64,
+    equilibrium: bool,
+) -> Result<RideReport> {
     let sc = model.desc.scenario.clone();
     if !(skip >= 0.0 && skip < sc.duration) {
         return Err(Error::input(
             "--skip",
-            format!("{skip} s must be ≥ 0 and below the scenario duration {} s", sc.duration),
+            format!(
+                "{skip} s must be ≥ 0 and below the scenario duration {} s",
+                sc.duration
+            ),
         ));
     }
     let (mut w, _, _) = crate::sim::prepare(model.clone(), equilibrium)?;
     let mut sensors = SensorSet::new(&w)?;
     let chosen = select(&w, &sensors, channels)?;
     let mut series: Vec<Vec<f64>> = vec![Vec::new(); sensors.channels.len()];
-    let delays: Vec<f64> = (0..sensors.channels.len()).map(|c| sensors.delay(c)).collect();
+    let delays: Vec<f64> = (0..sensors.channels.len())
+        .map(|c| sensors.delay(c))
+        .collect();
     let n_steps = (sc.duration / sc.dt).round() as u64;
     let mut max_loop = loop_error(&w);
     let t0 = std::time::Instant::now();
@@ -126,7 +136,9 @@ pub fn ride(model: Arc<Model>, channels: &[String], skip: f64, equilibrium: bool
 }
 
 fn loop_error(w: &World) -> f64 {
-    w.constraint_errors().iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    w.constraint_errors()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
 }
 
 fn select(w: &World, sensors: &SensorSet, names: &[String]) -> Result<Vec<usize>> {
@@ -172,7 +184,11 @@ impl RideReport {
             self.steps,
             self.skipped_s,
             self.wall_s,
-            if self.wall_s > 0.0 { self.simulated_s / self.wall_s } else { f64::INFINITY },
+            if self.wall_s > 0.0 {
+                self.simulated_s / self.wall_s
+            } else {
+                f64::INFINITY
+            },
             self.max_loop_error
         );
         s.push_str(&format!(
@@ -184,7 +200,10 @@ impl RideReport {
                 (Some(wt), Some(v)) => format!("{v:.4} ({wt})"),
                 _ => "-".into(),
             };
-            s.push_str(&format!("{:<28} {:>12.4} {:>12.4} {:>16}\n", c.name, c.peak, c.rms, aw));
+            s.push_str(&format!(
+                "{:<28} {:>12.4} {:>12.4} {:>16}\n",
+                c.name, c.peak, c.rms, aw
+            ));
         }
         s
     }
@@ -209,7 +228,9 @@ impl RideReport {
                 c.peak,
                 c.rms,
                 c.weighting.clone().unwrap_or_default(),
-                c.weighted_rms.map(|v| format!("{v:.6}")).unwrap_or_default()
+                c.weighted_rms
+                    .map(|v| format!("{v:.6}"))
+                    .unwrap_or_default()
             ));
         }
         s

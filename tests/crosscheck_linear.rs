@@ -163,6 +163,57 @@ fn one_sixth_model_equals_hand_built_matrices() {
 }
 
 #[test]
+fn one_sixth_paper_fit_reproduces_the_published_frequencies() {
+    let mut w = world("models/one_sixth_paper_fit.toml", &[]);
+    let lm = linearize(&mut w, &[], &[]).unwrap();
+    // Fitted k_w, k_m, k_c = i² · 85 N/mm (models/one_sixth_paper_fit.toml).
+    let (mw, mms, mc) = (115.506 + 32.476, 46.636, 3505.61 / 6.0);
+    let (kw, km, kc) = (2.000420e5, 1.000559e8, 6.881695e4);
+    let (cw, cm, cc) = (200.0, 100.0, 1.0e3);
+    let m = DMatrix::from_row_slice(3, 3, &[mw, 0.0, 0.0, 0.0, mms, 0.0, 0.0, 0.0, mc]);
+    let k = DMatrix::from_row_slice(3, 3, &[kw + km, -km, 0.0, -km, km + kc, -kc, 0.0, -kc, kc]);
+    let c = DMatrix::from_row_slice(3, 3, &[cw + cm, -cm, 0.0, -cm, cm + cc, -cc, 0.0, -cc, cc]);
+    let minv = m.clone().try_inverse().unwrap();
+    let mut a = DMatrix::zeros(6, 6);
+    for i in 0..3 {
+        a[(i, 3 + i)] = 1.0;
+    }
+    a.view_mut((3, 0), (3, 3)).copy_from(&(-(&minv * &k)));
+    a.view_mut((3, 3), (3, 3)).copy_from(&(-(&minv * &c)));
+    let mut hand: Vec<Complex64> = a.complex_eigenvalues().iter().copied().collect();
+    let (mut ev, _) = modal::eigen(&lm.a_matrix()).unwrap();
+    sort_c(&mut hand);
+    sort_c(&mut ev);
+    for (x, y) in ev.iter().zip(&hand) {
+        let rel = (x - y).norm() / y.norm();
+        assert!(rel < 1e-6, "model {x} vs hand {y}");
+    }
+    // Undamped natural frequencies (paper: k − ω² m = 0): eigenvalues of the
+    // symmetric M^(−1/2) K M^(−1/2).
+    let s = DMatrix::from_diagonal(&m.diagonal().map(|v| 1.0 / v.sqrt()));
+    let mut f: Vec<f64> = (&s * &k * &s)
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .map(|l| l.sqrt() / (2.0 * std::f64::consts::PI))
+        .collect();
+    f.sort_by(f64::total_cmp);
+    let paper = [1.4725, 5.9839, 267.4109];
+    let res = modal::modal(&w, &lm);
+    for i in 0..3 {
+        println!(
+            "f{} undamped {:.5} Hz, model |λ|/2π {:.5} Hz (damped), paper {} Hz",
+            i + 1,
+            f[i],
+            res.modes[i].frequency_hz,
+            paper[i]
+        );
+        assert!((f[i] - paper[i]).abs() / paper[i] < 2e-6);
+        assert!((res.modes[i].frequency_hz - paper[i]).abs() / paper[i] < 2e-3);
+    }
+}
+
+#[test]
 fn free_decay_from_a_complex_mode_has_its_frequency_and_damping() {
     let mut w = world("models/one_sixth.toml", &[]);
     let lm = linearize(&mut w, &[], &[]).unwrap();

@@ -17,7 +17,19 @@
 //!   lateral `F_y = −k_y (m_y − a_y) − c_y v_y`, world axes, while `δ_z > 0`,
 //!   else 0 (no contact, no grip);
 //!
-//! all acting on the rim at `p`. For small wheel rotations φ about the axle
+//! all acting on the rim at `p`.
+//!
+//! Contact history (advanced once per step, before evaluation): while the
+//! tyre is off the road (`δ_z ≤ 0` with lift-off), the material point and the
+//! anchor follow the current contact point `p`, so a touchdown starts with
+//! undeflected horizontal springs (a re-contact at the old anchor would put
+//! the stored spring energy back in at once). With a friction coefficient μ
+//! the horizontal spring force is limited to `μ F_z`: beyond it the anchor
+//! slides along the deflection until `|K_h d| = μ F_z` (elastic–Coulomb
+//! contact; the damping part is not limited). In contact without sliding the
+//! law is stateless, so linearization sees the full horizontal stiffness.
+//!
+//! For small wheel rotations φ about the axle
 //! the material point moves by `−R φ` along x: a wheel that rolls (hub
 //! moving x = R φ) leaves the circumferential spring undeflected, a wheel held
 //! against rotation loads it; the vertical law does not depend on φ (a
@@ -31,10 +43,10 @@
 //! in-wheel motors and key units", Machines 12 (2024) 624, §3.1.3, Fig. 5 and
 //! Table 4 (radial, lateral and circumferential stiffness and damping).
 //!
-//! Left out: sliding (the anchor is fixed: a standing vehicle on a rig or a
-//! rolling road with vertical excitation; no friction limit, no slip
-//! dynamics, so the horizontal springs are valid for small displacements and
-//! rotations), the contact patch and enveloping, road slope, the radial
+//! Left out: slip dynamics of a rolling tyre (the anchor stands still: a
+//! standing vehicle on a rig or a rolling road with vertical excitation; the
+//! horizontal springs are valid for small displacements and rotations
+//! between touchdowns), the contact patch and enveloping, road slope, the radial
 //! direction of a cambered wheel (the radial stiffness acts vertically;
 //! cos 5° = 0.996), and toe/heading dependence of the horizontal directions
 //! (world axes).
@@ -51,10 +63,14 @@ pub struct ThreeAxisTyre {
     pub axis_b: DVec3,
     /// Unloaded radius [m].
     pub radius: f64,
-    /// Material point carrying the horizontal springs, in the rim body frame [m].
+    /// Material point carrying the horizontal springs, in the rim body frame
+    /// [m] (state: reset at touchdown).
     pub material_b: DVec3,
-    /// Ground anchor (world x, y) of the horizontal springs [m].
+    /// Ground anchor (world x, y) of the horizontal springs [m] (state: reset
+    /// at touchdown, moved by sliding).
     pub anchor: [f64; 2],
+    /// Friction coefficient limiting the horizontal spring force (none: no limit).
+    pub friction: Option<f64>,
     /// Stiffness along world x, y, z [N/m].
     pub k: DVec3,
     /// Damping along world x, y, z [N s/m].
@@ -115,7 +131,35 @@ impl ThreeAxisTyre {
             -self.k.y * d.y - self.c.y * v.y,
             fz,
         );
-        TyreContact { p, d, f, in_contact }
+        TyreContact {
+            p,
+            d,
+            f,
+            in_contact,
+        }
+    }
+}
+
+impl ThreeAxisTyre {
+    /// Updates the contact history from the current state: follow the contact
+    /// point while off the road; slide the anchor beyond the friction limit.
+    pub fn update_contact(&mut self, s: &StateView) {
+        let c = self.contact(s);
+        let b = &s.bodies[self.rim];
+        if !c.in_contact {
+            self.material_b = tp(&b.pose.inverse(), c.p);
+            self.anchor = [c.p.x, c.p.y];
+            return;
+        }
+        if let Some(mu) = self.friction {
+            let fs = DVec3::new(self.k.x * c.d.x, self.k.y * c.d.y, 0.0).length();
+            let limit = mu * c.f.z;
+            if fs > limit && fs > 0.0 {
+                let m = b.point(self.material_b);
+                let scale = limit / fs;
+                self.anchor = [m.x - c.d.x * scale, m.y - c.d.y * scale];
+            }
+        }
     }
 }
 
@@ -161,6 +205,9 @@ impl ForceElement for ThreeAxisTyre {
             s.excitation[self.slot].z,
         ]);
     }
+    fn advance(&mut self, s: &StateView, _dt: f64) {
+        self.update_contact(s);
+    }
     fn bodies(&self) -> Vec<usize> {
         vec![self.rim]
     }
@@ -184,6 +231,7 @@ mod tests {
             radius: 0.5,
             material_b: DVec3::new(0.0, 0.0, -0.5),
             anchor: [0.0, 0.0],
+            friction: None,
             k: DVec3::new(1.0e6, 2.5e5, 1.0e6),
             c: DVec3::new(200.0, 200.0, 200.0),
             lift_off,
@@ -235,12 +283,22 @@ mod tests {
     #[test]
     fn lift_off_releases_all_directions() {
         let t = tyre(true);
-        let b = states(0.501, DQuat::IDENTITY, DVec3::new(0.1, 0.0, 0.0), DVec3::ZERO);
+        let b = states(
+            0.501,
+            DQuat::IDENTITY,
+            DVec3::new(0.1, 0.0, 0.0),
+            DVec3::ZERO,
+        );
         let f = eval(&t, &b, 0.0, 0.0);
         assert_eq!(f.f[1], DVec3::ZERO);
         // In contact but pulling away fast: vertical force clamped at zero,
         // horizontal springs still act.
-        let b = states(0.4999, DQuat::IDENTITY, DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO);
+        let b = states(
+            0.4999,
+            DQuat::IDENTITY,
+            DVec3::new(0.0, 0.0, 10.0),
+            DVec3::ZERO,
+        );
         let f = eval(&t, &b, 0.0, 0.0);
         assert_eq!(f.f[1].z, 0.0);
         assert!((f.f[1].x + 1.0e6 * 0.01).abs() < 1e-9);
@@ -258,7 +316,12 @@ mod tests {
         // the damper the slip velocity −R ω.
         let t = tyre(true);
         let phi = 0.02;
-        let b = states(0.499, DQuat::from_rotation_y(phi), DVec3::ZERO, DVec3::new(0.0, 2.0, 0.0));
+        let b = states(
+            0.499,
+            DQuat::from_rotation_y(phi),
+            DVec3::ZERO,
+            DVec3::new(0.0, 2.0, 0.0),
+        );
         let f = eval(&t, &b, 0.0, 0.0);
         let fx = -1.0e6 * (0.01 - 0.5 * phi.sin()) - 200.0 * (-0.5 * 2.0);
         assert!((f.f[1].x - fx).abs() < 1e-6, "{} vs {fx}", f.f[1].x);
@@ -266,6 +329,50 @@ mod tests {
         // Torque about the centre from F at (0.01, −0.02, −0.001) relative… at r = (0, 0, −0.5).
         let r = DVec3::new(0.0, 0.0, -0.5);
         assert!((f.tau[1] - r.cross(f.f[1])).length() < 1e-9);
+    }
+
+    fn view<'a>(b: &'a [BodyState], ex: &'a [Excitation]) -> StateView<'a> {
+        StateView {
+            t: 0.0,
+            bodies: b,
+            joints: &[],
+            excitation: ex,
+            inputs: &[],
+        }
+    }
+
+    #[test]
+    fn touchdown_starts_undeflected_and_friction_limits_the_grip() {
+        let mut t = tyre(true);
+        let ex = [Excitation { z: 0.0, zd: 0.0 }];
+        // Airborne 5 mm above the road, displaced 1 cm and turned 0.1 rad.
+        let b = states(0.505, DQuat::from_rotation_y(0.1), DVec3::ZERO, DVec3::ZERO);
+        t.update_contact(&view(&b, &ex));
+        assert_eq!(t.anchor, [0.01, -0.02]);
+        // Touchdown at the same place: no horizontal force.
+        let b = states(0.499, DQuat::from_rotation_y(0.1), DVec3::ZERO, DVec3::ZERO);
+        let f = eval(&t, &b, 0.0, 0.0);
+        assert!(f.f[1].x.abs() < 1e-9 && f.f[1].y.abs() < 1e-9, "{:?}", f.f[1]);
+        assert!((f.f[1].z - 1.0e3).abs() < 1e-6);
+        // Moving 2 mm forward in contact with μ = 0.8: spring force 2 kN
+        // exceeds μ F_z = 800 N, the anchor slides to leave 0.8 mm.
+        t.friction = Some(0.8);
+        let b = vec![
+            BodyState::GROUND,
+            BodyState {
+                pose: Pose::from_parts(DVec3::new(0.012, -0.02, 0.499), DQuat::from_rotation_y(0.1)),
+                linvel: DVec3::ZERO,
+                angvel: DVec3::ZERO,
+            },
+        ];
+        t.update_contact(&view(&b, &ex));
+        let f = eval(&t, &b, 0.0, 0.0);
+        assert!((f.f[1].x + 800.0).abs() < 1e-6, "{:?}", f.f[1]);
+        // Without friction the anchor stays.
+        t.friction = None;
+        t.anchor = [0.01, -0.02];
+        t.update_contact(&view(&b, &ex));
+        assert_eq!(t.anchor, [0.01, -0.02]);
     }
 
     #[test]

@@ -157,6 +157,10 @@ pub enum ElementDesc {
         circumferential_damping: f64,
         /// `true`: no pull and no horizontal grip while the point is above the road.
         lift_off: bool,
+        /// Friction coefficient μ limiting the horizontal force to μ F_z (the
+        /// anchor slides beyond it); default: no limit.
+        #[serde(default)]
+        friction: Option<f64>,
         #[serde(default)]
         group: Option<String>,
     },

@@ -72,12 +72,14 @@ fn resolve_at(
     let text = std::fs::read_to_string(&base_path).map_err(|e| {
         Error::input(
             path,
-            format!("extends = '{ext}': cannot read {}: {e}", base_path.display()),
+            format!(
+                "extends = '{ext}': cannot read {}: {e}",
+                base_path.display()
+            ),
         )
     })?;
-    let base: toml::Table = toml::from_str(&text).map_err(|e| {
-        Error::input(&base_path, e.to_string().trim_end().to_string())
-    })?;
+    let base: toml::Table = toml::from_str(&text)
+        .map_err(|e| Error::input(&base_path, e.to_string().trim_end().to_string()))?;
     bases.push(base_path.clone());
     let base_rel = rel.join(Path::new(&ext).parent().unwrap_or(Path::new("")));
     let mut merged = resolve_at(&base_path, base, &base_rel, bases, depth + 1)?;
@@ -153,7 +155,8 @@ mod tests {
 
     #[test]
     fn merge_is_recursive_and_replaces_values() {
-        let mut b = table("a = 1\n[t]\nx = 1\ny = [1, 2]\n[t.u]\nz = 3\n[r]\np = { k = 1, c = 2 }\n");
+        let mut b =
+            table("a = 1\n[t]\nx = 1\ny = [1, 2]\n[t.u]\nz = 3\n[r]\np = { k = 1, c = 2 }\n");
         merge(
             &mut b,
             table("a = 2\n[t]\ny = [5]\n[t.u]\nw = 4\n[r]\np = { c = 9 }\n[n]\nq = true\n"),
@@ -174,7 +177,11 @@ mod tests {
             "[model]\nurdf = \"../u/v.urdf\"\nname = \"b\"\n[x]\nk = 1\n",
         )
         .unwrap();
-        std::fs::write(d.join("mid.toml"), "extends = \"sub/base.toml\"\n[x]\nk = 2\n").unwrap();
+        std::fs::write(
+            d.join("mid.toml"),
+            "extends = \"sub/base.toml\"\n[x]\nk = 2\n",
+        )
+        .unwrap();
         let top = table("extends = \"mid.toml\"\nremove = [\"model.name\"]\n[x]\nc = 3\n");
         let (m, bases) = resolve(&d.join("top.toml"), top).unwrap();
         assert_eq!(bases.len(), 2);

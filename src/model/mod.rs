@@ -144,8 +144,12 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
         None => toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?,
         Some(m) => {
             use serde::Deserialize;
-            Description::deserialize(toml::Value::Table(m.clone()))
-                .map_err(|e| Error::input(path, format!("{} (after merging its extends chain)", e.message())))?
+            Description::deserialize(toml::Value::Table(m.clone())).map_err(|e| {
+                Error::input(
+                    path,
+                    format!("{} (after merging its extends chain)", e.message()),
+                )
+            })?
         }
     };
     let overrides: Vec<overrides::Override> = sets

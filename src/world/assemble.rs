@@ -542,8 +542,12 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 lateral_damping,
                 circumferential_damping,
                 lift_off,
+                friction,
                 group,
             } => {
+                if let Some(mu) = friction {
+                    finite(*mu, "friction", true)?;
+                }
                 for (key, v) in [
                     ("radial_stiffness", radial_stiffness),
                     ("lateral_stiffness", lateral_stiffness),
@@ -581,14 +585,13 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 if a_w.z.abs() > 0.999 {
                     return Err(Error::input(
                         &model.path,
-                        format!("{what}: the spin axis is vertical at the URDF pose; a tyre needs a wheel standing on the road"),
+                        format!(
+                            "{what}: the spin axis is vertical at the URDF pose; a tyre needs a wheel standing on the road"
+                        ),
                     ));
                 }
-                let p0 = crate::force::three_axis_tyre::lowest_point(
-                    tp(&x0, centre_b),
-                    a_w,
-                    *radius,
-                );
+                let p0 =
+                    crate::force::three_axis_tyre::lowest_point(tp(&x0, centre_b), a_w, *radius);
                 let slot = n_slots;
                 n_slots += 1;
                 tyre_slots.push((name.clone(), slot));
@@ -601,7 +604,12 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     radius: *radius,
                     material_b: tp(&x0.inverse(), p0),
                     anchor: [p0.x, p0.y],
-                    k: DVec3::new(*circumferential_stiffness, *lateral_stiffness, *radial_stiffness),
+                    friction: *friction,
+                    k: DVec3::new(
+                        *circumferential_stiffness,
+                        *lateral_stiffness,
+                        *radial_stiffness,
+                    ),
                     c: DVec3::new(*circumferential_damping, *lateral_damping, *radial_damping),
                     lift_off: *lift_off,
                     slot,

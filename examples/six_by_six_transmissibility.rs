@@ -1,0 +1,270 @@
+//! Vertical transmissibility of the six-by-six vehicle from the motor rotors
+//! to the car body (Liu et al. 2024 §4.1.2, Figs. 16–22): plots, CSV and a
+//! summary beside the paper's statements.
+//!
+//! ```sh
+//! cargo run --release --example six_by_six_transmissibility [-- OUT_DIR]
+//! ```
+//!
+//! Input: prescribed vertical acceleration of one rotor centre (the rotor's
+//! other five DOF held; a 1 g amplitude is only a scale for a linear FRF).
+//! Outputs: vertical acceleration at the five body points of Table 8. The
+//! transmissibility is `20 lg |a_out / a_in|` (eq. 16), 0.1–100 Hz.
+//! Figures: 16–18 right rear, middle, front input (85 N/mm, damped);
+//! 19 right front input → centroid for 55, 70, 85 and 100 N/mm; 20 right
+//! front input at 55 N/mm; 21 right front input → centroid with and without
+//! the suspension dampers; 22 right front input at 85 N/mm, damped, 4–8 Hz
+//! band at the centroid. Files go to OUT_DIR (default recordings/six_by_six).
+
+use emvib::linear::{frf, linearize};
+use emvib::record::plot::LinePlot;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+const POINTS: [&str; 5] = [
+    "acc_rr.z",
+    "acc_rf.z",
+    "acc_lr.z",
+    "acc_lf.z",
+    "acc_centroid.z",
+];
+const CORNERS: [&str; 6] = ["fl", "fr", "ml", "mr", "rl", "rr"];
+
+struct Curves {
+    freqs: Vec<f64>,
+    db: Vec<Vec<f64>>,
+}
+
+fn spring_sets(k_n_per_mm: f64) -> Vec<String> {
+    CORNERS
+        .iter()
+        .map(|c| format!("elements.{c}_spring.stiffness={}", k_n_per_mm * 1e3))
+        .collect()
+}
+
+fn curves(sets: &[String], input: &str, outputs: &[&str], freqs: &[f64]) -> Curves {
+    let m = Arc::new(
+        emvib::model::load(Path::new("models/six_by_six.toml"), sets).expect("model loads"),
+    );
+    let (mut w, _, _) = emvib::sim::prepare(m, true).expect("equilibrium");
+    let outs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
+    let lm = linearize(&mut w, &[input.to_string()], &outs).expect("linearizes");
+    let r = frf::frf_fast(&lm, input, freqs);
+    Curves {
+        freqs: freqs.to_vec(),
+        db: (0..outs.len()).map(|o| r.db(o)).collect(),
+    }
+}
+
+fn plot(path: &Path, title: &str, series: &[(String, &[f64], &[f64])]) {
+    let mut lp = LinePlot::new(title, "Frequency [Hz]", "Transmissibility [dB]").log_x();
+    for (name, f, d) in series {
+        lp = lp.series(name.clone(), f.to_vec(), d.to_vec());
+    }
+    let svg = lp.to_svg().expect("plot renders");
+    std::fs::write(path, svg).expect("plot written");
+    println!("wrote {}", path.display());
+}
+
+fn at(c: &Curves, o: usize, f: f64) -> f64 {
+    let i = c
+        .freqs
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs()))
+        .unwrap()
+        .0;
+    c.db[o][i]
+}
+
+fn band_max(c: &Curves, o: usize, lo: f64, hi: f64) -> (f64, f64) {
+    c.freqs
+        .iter()
+        .zip(&c.db[o])
+        .filter(|(f, _)| **f >= lo && **f <= hi)
+        .fold((f64::NEG_INFINITY, 0.0), |a, (f, d)| {
+            if *d > a.0 { (*d, *f) } else { a }
+        })
+}
+
+fn band_min(c: &Curves, o: usize, lo: f64, hi: f64) -> (f64, f64) {
+    c.freqs
+        .iter()
+        .zip(&c.db[o])
+        .filter(|(f, _)| **f >= lo && **f <= hi)
+        .fold(
+            (f64::INFINITY, 0.0),
+            |a, (f, d)| if *d < a.0 { (*d, *f) } else { a },
+        )
+}
+
+fn main() {
+    let out: PathBuf = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("recordings/six_by_six"));
+    std::fs::create_dir_all(&out).expect("output folder");
+    let freqs = frf::log_grid(0.1, 100.0, 500);
+    let mut csv = String::from("figure,input,variant,output,frequency_hz,db\n");
+    let mut summary = Vec::new();
+    for (fig, input, label) in [
+        (16, "rr_rotor_z", "right rear"),
+        (17, "mr_rotor_z", "right middle"),
+        (18, "fr_rotor_z", "right front"),
+    ] {
+        let c = curves(&[], input, &POINTS, &freqs);
+        let s: Vec<(String, &[f64], &[f64])> = POINTS
+            .iter()
+            .enumerate()
+            .map(|(o, p)| (p.to_string(), &c.freqs[..], &c.db[o][..]))
+            .collect();
+        plot(
+            &out.join(format!("fig{fig}_{input}.svg")),
+            &format!("Fig. {fig}: input at the {label} rotor, 85 N/mm"),
+            &s,
+        );
+        for (o, p) in POINTS.iter().enumerate() {
+            for (f, d) in c.freqs.iter().zip(&c.db[o]) {
+                csv.push_str(&format!("{fig},{input},85,{p},{f:.6},{d:.4}\n"));
+            }
+        }
+        summary.push((fig, input, c));
+    }
+    // Fig. 19: stiffness sweep, right front input, centroid.
+    let ks = [55.0, 70.0, 85.0, 100.0];
+    let sweep: Vec<Curves> = ks
+        .iter()
+        .map(|k| curves(&spring_sets(*k), "fr_rotor_z", &["acc_centroid.z"], &freqs))
+        .collect();
+    let s: Vec<(String, &[f64], &[f64])> = ks
+        .iter()
+        .zip(&sweep)
+        .map(|(k, c)| (format!("{k} N/mm"), &c.freqs[..], &c.db[0][..]))
+        .collect();
+    plot(
+        &out.join("fig19_fr_rotor_z_stiffness.svg"),
+        "Fig. 19: right front input -> centroid, suspension stiffness",
+        &s,
+    );
+    // Fig. 20: 55 N/mm, all points.
+    let c55 = curves(&spring_sets(55.0), "fr_rotor_z", &POINTS, &freqs);
+    let s: Vec<(String, &[f64], &[f64])> = POINTS
+        .iter()
+        .enumerate()
+        .map(|(o, p)| (p.to_string(), &c55.freqs[..], &c55.db[o][..]))
+        .collect();
+    plot(
+        &out.join("fig20_fr_rotor_z_55.svg"),
+        "Fig. 20: right front input, 55 N/mm",
+        &s,
+    );
+    // Fig. 21: damping on/off, centroid (and the front-right point).
+    let undamped = curves(
+        &["switches.damper=false".to_string()],
+        "fr_rotor_z",
+        &["acc_centroid.z", "acc_rf.z"],
+        &freqs,
+    );
+    let damped = &summary[2].2;
+    plot(
+        &out.join("fig21_fr_rotor_z_damping.svg"),
+        "Fig. 21: right front input, with and without suspension damping",
+        &[
+            (
+                "centroid, damped".into(),
+                &damped.freqs[..],
+                &damped.db[4][..],
+            ),
+            (
+                "centroid, undamped".into(),
+                &undamped.freqs[..],
+                &undamped.db[0][..],
+            ),
+            (
+                "right front, damped".into(),
+                &damped.freqs[..],
+                &damped.db[1][..],
+            ),
+            (
+                "right front, undamped".into(),
+                &undamped.freqs[..],
+                &undamped.db[1][..],
+            ),
+        ],
+    );
+    // Fig. 22: 85 N/mm damped, centroid in 4–8 Hz.
+    plot(
+        &out.join("fig22_fr_rotor_z_85_centroid.svg"),
+        "Fig. 22: right front input, 85 N/mm, damped: centroid",
+        &[("centroid".into(), &damped.freqs[..], &damped.db[4][..])],
+    );
+    std::fs::write(out.join("transmissibility.csv"), csv).expect("csv");
+
+    // Summary beside the paper's statements.
+    println!("\nTransmissibility rotor → body (dB), 85 N/mm, damped:");
+    println!(
+        "{:<12} {:<16} {:>8} {:>16} {:>8} {:>14} {:>10}",
+        "input", "output", "0.1 Hz", "peak 1-10 Hz", "4 Hz", "max >10 Hz", ">0 dB 1-10"
+    );
+    for (_, input, c) in &summary {
+        for (o, p) in POINTS.iter().enumerate() {
+            let (pk, fpk) = band_max(c, o, 1.0, 10.0);
+            let (hi, _) = band_max(c, o, 10.0, 100.0);
+            let above = c
+                .freqs
+                .iter()
+                .zip(&c.db[o])
+                .filter(|(f, d)| **f >= 1.0 && **f <= 10.0 && **d > 0.0)
+                .count();
+            let n = c.freqs.iter().filter(|f| **f >= 1.0 && **f <= 10.0).count();
+            println!(
+                "{:<12} {:<16} {:>8.2} {:>8.2} @{:>5.2} {:>8.2} {:>14.2} {:>5}/{:<4}",
+                input,
+                p,
+                at(c, o, 0.1),
+                pk,
+                fpk,
+                at(c, o, 4.0),
+                hi,
+                above,
+                n
+            );
+        }
+    }
+    let cen = &summary[2].2;
+    let (lo48, flo) = band_min(cen, 4, 4.0, 8.0);
+    let (hi48, fhi) = band_max(cen, 4, 4.0, 8.0);
+    println!(
+        "\nFig. 22 (right front input, centroid, 4–8 Hz): {:.1} dB at 4 Hz, between {lo48:.1} dB ({flo:.2} Hz) and {hi48:.1} dB ({fhi:.2} Hz), {:.1} dB at 8 Hz; paper: −29.1 → −35.5 (4.2 Hz) → −29.0 (4.4 Hz) → −39.9 dB",
+        at(cen, 4, 4.0),
+        at(cen, 4, 8.0)
+    );
+    let red = |db: f64| 100.0 * (1.0 - 10f64.powf(db / 20.0));
+    println!(
+        "reduction 1 − |a_o/a_i| at the centroid (right front input): {:.1} % at 4 Hz, {:.1} % at 8 Hz, {:.1} % at 20 Hz (paper: 97–99 %)",
+        red(at(cen, 4, 4.0)),
+        red(at(cen, 4, 8.0)),
+        red(at(cen, 4, 20.0))
+    );
+    println!("\nFig. 19 (right front input → centroid), stiffness sweep:");
+    for (k, c) in ks.iter().zip(&sweep) {
+        let (pk, fpk) = band_max(c, 0, 0.5, 10.0);
+        println!(
+            "  {k:>5} N/mm: peak {pk:.2} dB at {fpk:.2} Hz; 4 Hz {:.2} dB; 6 Hz {:.2} dB; 10 Hz {:.2} dB",
+            at(c, 0, 4.0),
+            at(c, 0, 6.0),
+            at(c, 0, 10.0)
+        );
+    }
+    println!("\nFig. 21 (right front input), damping:");
+    for (o, (name, d)) in [("centroid", 4usize), ("right front", 1usize)]
+        .iter()
+        .enumerate()
+    {
+        let (pd, fd) = band_max(damped, *d, 0.5, 10.0);
+        let (pu, fu) = band_max(&undamped, o, 0.5, 10.0);
+        println!(
+            "  {name}: peak damped {pd:.2} dB at {fd:.2} Hz, undamped {pu:.2} dB at {fu:.2} Hz"
+        );
+    }
+}
