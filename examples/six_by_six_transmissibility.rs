@@ -15,8 +15,14 @@
 //! front input at 55 N/mm; 21 right front input → centroid with and without
 //! the suspension dampers; 22 right front input at 85 N/mm, damped, 4–8 Hz
 //! band at the centroid. Files go to OUT_DIR (default recordings/six_by_six).
+//!
+//! Sine dwells check the paper's level statements in the time domain at
+//! millimetre amplitude (1 mm rotor displacement, Hann ramp-in over 2 s,
+//! 4 s settling, 4 s analysed by a DFT at the drive frequency): the ratio
+//! of body to rotor acceleration beside the linear FRF.
 
 use emvib::linear::{frf, linearize};
+use emvib::world::InputKind;
 use emvib::record::plot::LinePlot;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -43,9 +49,11 @@ fn spring_sets(k_n_per_mm: f64) -> Vec<String> {
 }
 
 fn curves(sets: &[String], input: &str, outputs: &[&str], freqs: &[f64]) -> Curves {
-    let m = Arc::new(
-        emvib::model::load(Path::new("models/six_by_six.toml"), sets).expect("model loads"),
-    );
+    curves_of("models/six_by_six.toml", sets, input, outputs, freqs)
+}
+
+fn curves_of(model: &str, sets: &[String], input: &str, outputs: &[&str], freqs: &[f64]) -> Curves {
+    let m = Arc::new(emvib::model::load(Path::new(model), sets).expect("model loads"));
     let (mut w, _, _) = emvib::sim::prepare(m, true).expect("equilibrium");
     let outs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
     let lm = linearize(&mut w, &[input.to_string()], &outs).expect("linearizes");
@@ -98,6 +106,54 @@ fn band_min(c: &Curves, o: usize, lo: f64, hi: f64) -> (f64, f64) {
         )
 }
 
+/// Sine dwell: |a_out/a_in| in dB at frequency `f` for rotor displacement
+/// amplitude `amp` [m], per output.
+fn sine_dwell(input: &str, outputs: &[&str], f: f64, amp: f64) -> Vec<f64> {
+    let m = Arc::new(
+        emvib::model::load(Path::new("models/six_by_six.toml"), &[]).expect("model loads"),
+    );
+    let (mut w, _, _) = emvib::sim::prepare(m, true).expect("equilibrium");
+    let k = w.inputs.iter().position(|i| i.name == input).expect("input");
+    let InputKind::Prescribed { body, direction } = w.inputs[k].kind.clone() else {
+        panic!("{input} is not a prescribed motion");
+    };
+    w.activate_prescribed(k).expect("prescribed");
+    let mut sensors = emvib::sensor::SensorSet::new(&w).expect("sensors");
+    let idx: Vec<usize> = outputs
+        .iter()
+        .map(|o| sensors.channels.iter().position(|c| c.name == *o).expect("channel"))
+        .collect();
+    let tau = std::f64::consts::TAU;
+    let (t_ramp, t_settle) = (2.0, 4.0);
+    let t_meas = (4.0 * f).ceil() / f;
+    let n = ((t_ramp + t_settle + t_meas) / w.dt).round() as usize;
+    let n0 = ((t_ramp + t_settle) / w.dt).round() as usize;
+    let p = |t: f64| {
+        let r = if t < t_ramp { (0.5 * std::f64::consts::PI * t / t_ramp).sin().powi(2) } else { 1.0 };
+        amp * r * (tau * f * t).sin()
+    };
+    let mut vprev = w.body_states()[body].linvel.dot(direction);
+    let (mut x, mut y) = (num_complex::Complex64::new(0.0, 0.0), vec![num_complex::Complex64::new(0.0, 0.0); idx.len()]);
+    sensors.sample(&w);
+    for step in 0..n {
+        w.input_values[k] = p(w.t + w.dt);
+        w.step().expect("step");
+        let raw = sensors.sample(&w).to_vec();
+        let v = w.body_states()[body].linvel.dot(direction);
+        let a_in = (v - vprev) / w.dt;
+        vprev = v;
+        if step >= n0 {
+            // Both accelerations are means over the last step: centred half a step back.
+            let e = num_complex::Complex64::from_polar(1.0, -tau * f * (w.t - 0.5 * w.dt));
+            x += e * a_in;
+            for (yk, &c) in y.iter_mut().zip(&idx) {
+                *yk += e * raw[c];
+            }
+        }
+    }
+    y.iter().map(|yk| 20.0 * (yk.norm() / x.norm()).log10()).collect()
+}
+
 fn main() {
     let out: PathBuf = std::env::args()
         .nth(1)
@@ -147,7 +203,7 @@ fn main() {
         &s,
     );
     // Fig. 20: 55 N/mm, all points.
-    let c55 = curves(&spring_sets(55.0), "fr_rotor_z", &POINTS, &freqs);
+    let c55 = curves_of("models/six_by_six_k55.toml", &[], "fr_rotor_z", &POINTS, &freqs);
     let s: Vec<(String, &[f64], &[f64])> = POINTS
         .iter()
         .enumerate()
@@ -159,8 +215,9 @@ fn main() {
         &s,
     );
     // Fig. 21: damping on/off, centroid (and the front-right point).
-    let undamped = curves(
-        &["switches.damper=false".to_string()],
+    let undamped = curves_of(
+        "models/six_by_six_undamped.toml",
+        &[],
         "fr_rotor_z",
         &["acc_centroid.z", "acc_rf.z"],
         &freqs,
@@ -231,6 +288,46 @@ fn main() {
             );
         }
     }
+    // The rotor's other five DOF are held by a prescribed motion, which pins
+    // the body to the ground at that corner through the stiff bearing. For
+    // contrast: the ratio of body to rotor acceleration when the same corner
+    // is excited through its tyre by the road (rotor free).
+    println!("\nRatio body / rotor acceleration under road excitation of the same tyre (rotor free), dB:");
+    println!(
+        "{:<12} {:<16} {:>8} {:>16} {:>8} {:>14}",
+        "road input", "output", "0.1 Hz", "peak 1-10 Hz", "4 Hz", "max >10 Hz"
+    );
+    let mut ratio_csv = String::from("road_input,output,frequency_hz,db\n");
+    for corner in ["rr", "mr", "fr"] {
+        let rotor = format!("{corner}_rotor_acc.z");
+        let mut outs: Vec<&str> = POINTS.to_vec();
+        outs.push(&rotor);
+        let c = curves(&[], &format!("{corner}_road"), &outs, &freqs);
+        let ratio = Curves {
+            freqs: c.freqs.clone(),
+            db: (0..POINTS.len())
+                .map(|o| c.db[o].iter().zip(&c.db[POINTS.len()]).map(|(b, r)| b - r).collect())
+                .collect(),
+        };
+        for (o, p) in POINTS.iter().enumerate() {
+            let (pk, fpk) = band_max(&ratio, o, 1.0, 10.0);
+            let (hi, _) = band_max(&ratio, o, 10.0, 100.0);
+            println!(
+                "{:<12} {:<16} {:>8.2} {:>8.2} @{:>5.2} {:>8.2} {:>14.2}",
+                format!("{corner}_road"),
+                p,
+                at(&ratio, o, 0.1),
+                pk,
+                fpk,
+                at(&ratio, o, 4.0),
+                hi
+            );
+            for (f, d) in ratio.freqs.iter().zip(&ratio.db[o]) {
+                ratio_csv.push_str(&format!("{corner}_road,{p},{f:.6},{d:.4}\n"));
+            }
+        }
+    }
+    std::fs::write(out.join("ratio_road_input.csv"), ratio_csv).expect("csv");
     let cen = &summary[2].2;
     let (lo48, flo) = band_min(cen, 4, 4.0, 8.0);
     let (hi48, fhi) = band_max(cen, 4, 4.0, 8.0);
@@ -254,6 +351,20 @@ fn main() {
             at(c, 0, 4.0),
             at(c, 0, 6.0),
             at(c, 0, 10.0)
+        );
+    }
+    println!("\nSine dwells, 1 mm rotor displacement (right front input), time domain vs linear FRF [dB]:");
+    for f in [4.0, 10.0, 20.0, 50.0] {
+        let td = sine_dwell("fr_rotor_z", &["acc_centroid.z", "acc_rf.z"], f, 1e-3);
+        let lin = curves(&[], "fr_rotor_z", &["acc_centroid.z", "acc_rf.z"], &[f]);
+        println!(
+            "  {f:>5.1} Hz (rotor {:.2} g): centroid {:.2} (FRF {:.2}), right front {:.2} (FRF {:.2}); centroid reduction {:.1} %",
+            1e-3 * (std::f64::consts::TAU * f).powi(2) / 9.81,
+            td[0],
+            lin.db[0][0],
+            td[1],
+            lin.db[1][0],
+            100.0 * (1.0 - 10f64.powf(td[0] / 20.0))
         );
     }
     println!("\nFig. 21 (right front input), damping:");
