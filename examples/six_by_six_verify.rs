@@ -5,10 +5,13 @@
 //! tests/six_by_six.rs).
 //!
 //! ```sh
-//! cargo run --release --example six_by_six_verify [-- INPUT]
+//! cargo run --release --example six_by_six_verify [-- INPUT [RMS_M]]
 //! ```
 //!
-//! INPUT: rr_rotor_z (default), mr_rotor_z or fr_rotor_z. Below 1 Hz the
+//! INPUT: rr_rotor_z (default), mr_rotor_z or fr_rotor_z; RMS_M the rotor
+//! displacement RMS (default 1e-5 m: the multisine's high lines would drive
+//! the suspension's geometric nonlinearity into the small low-frequency body
+//! response at millimetre levels, see models/six_by_six.md). Below 1 Hz the
 //! analysis segment is 4/f_lo = 40 s, so one check simulates 120 s.
 
 use std::path::Path;
@@ -18,6 +21,10 @@ fn main() {
     let input = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "rr_rotor_z".into());
+    let rms: f64 = std::env::args()
+        .nth(2)
+        .map(|s| s.parse().expect("RMS_M is a number"))
+        .unwrap_or(1e-5);
     let m = Arc::new(emvib::model::load(Path::new("models/six_by_six.toml"), &[]).expect("model"));
     let outs: Vec<String> = [
         "acc_rr.z",
@@ -30,9 +37,10 @@ fn main() {
     .map(|s| s.to_string())
     .collect();
     let t0 = std::time::Instant::now();
-    let r = emvib::linear::verify::verify(m, &input, &outs, 0.1, 100.0, 80.0, 3).expect("verify");
+    let r = emvib::linear::verify::verify_at(m, &input, &outs, 0.1, 100.0, 80.0, 3, Some(rms))
+        .expect("verify");
     println!(
-        "{input}: {:.0} s simulated in {:.1} s wall, H1 at {} Hz sampling:",
+        "{input} at {rms:e} m RMS: {:.0} s simulated in {:.1} s wall, H1 at {} Hz sampling:",
         r.simulated_s,
         t0.elapsed().as_secs_f64(),
         r.fs_hz
