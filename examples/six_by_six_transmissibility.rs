@@ -22,8 +22,8 @@
 //! of body to rotor acceleration beside the linear FRF.
 
 use emvib::linear::{frf, linearize};
-use emvib::world::InputKind;
 use emvib::record::plot::LinePlot;
+use emvib::world::InputKind;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -113,7 +113,11 @@ fn sine_dwell(input: &str, outputs: &[&str], f: f64, amp: f64) -> Vec<f64> {
         emvib::model::load(Path::new("models/six_by_six.toml"), &[]).expect("model loads"),
     );
     let (mut w, _, _) = emvib::sim::prepare(m, true).expect("equilibrium");
-    let k = w.inputs.iter().position(|i| i.name == input).expect("input");
+    let k = w
+        .inputs
+        .iter()
+        .position(|i| i.name == input)
+        .expect("input");
     let InputKind::Prescribed { body, direction } = w.inputs[k].kind.clone() else {
         panic!("{input} is not a prescribed motion");
     };
@@ -121,7 +125,13 @@ fn sine_dwell(input: &str, outputs: &[&str], f: f64, amp: f64) -> Vec<f64> {
     let mut sensors = emvib::sensor::SensorSet::new(&w).expect("sensors");
     let idx: Vec<usize> = outputs
         .iter()
-        .map(|o| sensors.channels.iter().position(|c| c.name == *o).expect("channel"))
+        .map(|o| {
+            sensors
+                .channels
+                .iter()
+                .position(|c| c.name == *o)
+                .expect("channel")
+        })
         .collect();
     let tau = std::f64::consts::TAU;
     let (t_ramp, t_settle) = (2.0, 4.0);
@@ -129,11 +139,18 @@ fn sine_dwell(input: &str, outputs: &[&str], f: f64, amp: f64) -> Vec<f64> {
     let n = ((t_ramp + t_settle + t_meas) / w.dt).round() as usize;
     let n0 = ((t_ramp + t_settle) / w.dt).round() as usize;
     let p = |t: f64| {
-        let r = if t < t_ramp { (0.5 * std::f64::consts::PI * t / t_ramp).sin().powi(2) } else { 1.0 };
+        let r = if t < t_ramp {
+            (0.5 * std::f64::consts::PI * t / t_ramp).sin().powi(2)
+        } else {
+            1.0
+        };
         amp * r * (tau * f * t).sin()
     };
     let mut vprev = w.body_states()[body].linvel.dot(direction);
-    let (mut x, mut y) = (num_complex::Complex64::new(0.0, 0.0), vec![num_complex::Complex64::new(0.0, 0.0); idx.len()]);
+    let (mut x, mut y) = (
+        num_complex::Complex64::new(0.0, 0.0),
+        vec![num_complex::Complex64::new(0.0, 0.0); idx.len()],
+    );
     sensors.sample(&w);
     for step in 0..n {
         w.input_values[k] = p(w.t + w.dt);
@@ -151,7 +168,9 @@ fn sine_dwell(input: &str, outputs: &[&str], f: f64, amp: f64) -> Vec<f64> {
             }
         }
     }
-    y.iter().map(|yk| 20.0 * (yk.norm() / x.norm()).log10()).collect()
+    y.iter()
+        .map(|yk| 20.0 * (yk.norm() / x.norm()).log10())
+        .collect()
 }
 
 fn main() {
@@ -203,7 +222,13 @@ fn main() {
         &s,
     );
     // Fig. 20: 55 N/mm, all points.
-    let c55 = curves_of("models/six_by_six_k55.toml", &[], "fr_rotor_z", &POINTS, &freqs);
+    let c55 = curves_of(
+        "models/six_by_six_k55.toml",
+        &[],
+        "fr_rotor_z",
+        &POINTS,
+        &freqs,
+    );
     let s: Vec<(String, &[f64], &[f64])> = POINTS
         .iter()
         .enumerate()
@@ -292,7 +317,9 @@ fn main() {
     // the body to the ground at that corner through the stiff bearing. For
     // contrast: the ratio of body to rotor acceleration when the same corner
     // is excited through its tyre by the road (rotor free).
-    println!("\nRatio body / rotor acceleration under road excitation of the same tyre (rotor free), dB:");
+    println!(
+        "\nRatio body / rotor acceleration under road excitation of the same tyre (rotor free), dB:"
+    );
     println!(
         "{:<12} {:<16} {:>8} {:>16} {:>8} {:>14}",
         "road input", "output", "0.1 Hz", "peak 1-10 Hz", "4 Hz", "max >10 Hz"
@@ -306,7 +333,13 @@ fn main() {
         let ratio = Curves {
             freqs: c.freqs.clone(),
             db: (0..POINTS.len())
-                .map(|o| c.db[o].iter().zip(&c.db[POINTS.len()]).map(|(b, r)| b - r).collect())
+                .map(|o| {
+                    c.db[o]
+                        .iter()
+                        .zip(&c.db[POINTS.len()])
+                        .map(|(b, r)| b - r)
+                        .collect()
+                })
                 .collect(),
         };
         for (o, p) in POINTS.iter().enumerate() {
@@ -353,7 +386,9 @@ fn main() {
             at(c, 0, 10.0)
         );
     }
-    println!("\nSine dwells, 1 mm rotor displacement (right front input), time domain vs linear FRF [dB]:");
+    println!(
+        "\nSine dwells, 1 mm rotor displacement (right front input), time domain vs linear FRF [dB]:"
+    );
     for f in [4.0, 10.0, 20.0, 50.0] {
         let td = sine_dwell("fr_rotor_z", &["acc_centroid.z", "acc_rf.z"], f, 1e-3);
         let lin = curves(&[], "fr_rotor_z", &["acc_centroid.z", "acc_rf.z"], &[f]);

@@ -39,8 +39,10 @@
     clippy::too_many_arguments
 )]
 
+pub mod analysis;
 pub mod cli;
 pub mod cli_frf;
+pub mod cli_tyre;
 pub mod drive;
 pub mod error;
 pub mod excitation;
@@ -49,6 +51,7 @@ pub mod linear;
 pub mod math;
 pub mod model;
 pub mod rail;
+pub mod railway;
 pub mod record;
 pub mod ride;
 pub mod sensor;

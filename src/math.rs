@@ -38,18 +38,17 @@ pub fn skew(v: DVec3) -> DMat3 {
 
 /// Rotation vector (axis × angle) of a unit quaternion, angle in (−π, π].
 ///
-/// `θ = 2 atan2(|v|, w)` with `v` the vector part, `r = v θ/|v|`; accurate
-/// down to the smallest angles (glam's `to_axis_angle` returns zero below
-/// |v| = 1e-8, i.e. 2e-8 rad, which would put a dead zone into every
-/// rotational spring and loop-closure error).
+/// `θ = 2 atan2(|v|, w)` with `v` the vector part, so small rotations keep
+/// full relative precision (an `acos(w)` form loses about 1e-8 rad near the
+/// identity, which stiff rotational springs turn into spurious torques).
 pub fn rotation_vector(q: DQuat) -> DVec3 {
     let q = if q.w < 0.0 { -q } else { q };
     let v = DVec3::new(q.x, q.y, q.z);
-    let s = v.length();
-    if s < 1e-300 {
+    let n = v.length();
+    if n < 1e-300 {
         DVec3::ZERO
     } else {
-        v * (2.0 * s.atan2(q.w) / s)
+        v * (2.0 * n.atan2(q.w) / n)
     }
 }
 
@@ -143,6 +142,15 @@ mod tests {
     fn rotation_vector_round_trip() {
         let v = DVec3::new(0.2, -0.4, 1.3);
         assert!((rotation_vector(quat_from_rotation_vector(v)) - v).length() < 1e-12);
+        // Small rotations keep their relative precision.
+        for a in [1e-4, 1e-7, 1e-10, 1e-13] {
+            let v = DVec3::new(0.3, -0.5, 0.8).normalize() * a;
+            let back = rotation_vector(quat_from_rotation_vector(v));
+            assert!(
+                (back - v).length() < 1e-12 * a,
+                "angle {a}: {back:?} vs {v:?}"
+            );
+        }
     }
 
     #[test]

@@ -242,8 +242,9 @@ fn rotor_transmissibility_matches_time_domain_h1() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let r = emvib::linear::verify::verify_at(m, "rr_rotor_z", &outs, 1.0, 100.0, 8.0, 5, Some(1e-5))
-        .unwrap();
+    let r =
+        emvib::linear::verify::verify_at(m, "rr_rotor_z", &outs, 1.0, 100.0, 8.0, 5, Some(1e-5))
+            .unwrap();
     for (o, (d, f, n)) in r.outputs.iter().zip(&r.worst) {
         println!(
             "rr_rotor_z → {o}: largest |ΔdB| {d:.3} at {f:.2} Hz over {n} coherent frequencies"

@@ -352,7 +352,11 @@ mod tests {
         // Touchdown at the same place: no horizontal force.
         let b = states(0.499, DQuat::from_rotation_y(0.1), DVec3::ZERO, DVec3::ZERO);
         let f = eval(&t, &b, 0.0, 0.0);
-        assert!(f.f[1].x.abs() < 1e-9 && f.f[1].y.abs() < 1e-9, "{:?}", f.f[1]);
+        assert!(
+            f.f[1].x.abs() < 1e-9 && f.f[1].y.abs() < 1e-9,
+            "{:?}",
+            f.f[1]
+        );
         assert!((f.f[1].z - 1.0e3).abs() < 1e-6);
         // Moving 2 mm forward in contact with μ = 0.8: spring force 2 kN
         // exceeds μ F_z = 800 N, the anchor slides to leave 0.8 mm.
@@ -360,7 +364,10 @@ mod tests {
         let b = vec![
             BodyState::GROUND,
             BodyState {
-                pose: Pose::from_parts(DVec3::new(0.012, -0.02, 0.499), DQuat::from_rotation_y(0.1)),
+                pose: Pose::from_parts(
+                    DVec3::new(0.012, -0.02, 0.499),
+                    DQuat::from_rotation_y(0.1),
+                ),
                 linvel: DVec3::ZERO,
                 angvel: DVec3::ZERO,
             },

@@ -22,6 +22,8 @@ pub enum InputKind {
     Road { slot: usize },
     /// Prescribed motion of a free body along a world direction.
     Prescribed { body: usize, direction: DVec3 },
+    /// A value read by elements (e.g. a hub motor's torque demand).
+    Signal,
 }
 
 /// A named input.
@@ -323,6 +325,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     let mut n_slots = 0;
     let mut tyre_slots: Vec<(String, usize)> = Vec::new();
     let urdf_pose_views = UrdfPose::new(&model);
+    let mut rail = crate::railway::RailBuild::new();
     for (name, e) in &d.elements {
         let what = format!("elements.{name}");
         let finite = |v: f64, key: &str, nonneg: bool| -> Result<()> {
@@ -454,8 +457,12 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 damping,
                 rot_stiffness,
                 rot_damping,
+                preload,
                 group,
             } => {
+                for x in preload.unwrap_or([0.0; 3]) {
+                    finite(x, "preload", false)?;
+                }
                 for (k, v) in [
                     ("stiffness", stiffness),
                     ("damping", damping),
@@ -489,6 +496,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     c: DVec3::from_array(*damping),
                     kr: DVec3::from_array(*rot_stiffness),
                     cr: DVec3::from_array(*rot_damping),
+                    f0: DVec3::from_array(preload.unwrap_or([0.0; 3])),
                 }));
             }
             ElementDesc::PointTyre {
@@ -615,6 +623,28 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     slot,
                 }));
             }
+            ElementDesc::MagicFormula { .. } => {
+                let slot = n_slots;
+                n_slots += 1;
+                tyre_slots.push((name.clone(), slot));
+                elements.push(Box::new(build_magic_formula(&model, name, e, slot)?));
+            }
+            ElementDesc::Bearing { .. } => {
+                elements.push(Box::new(build_bearing(&model, name, e)?));
+            }
+            ElementDesc::HubMotor { .. } => {
+                elements.push(Box::new(build_hub_motor(&model, name, e)?));
+            }
+            ElementDesc::AirResistance { .. } => {
+                elements.push(Box::new(build_air_resistance(&model, name, e)?));
+            }
+            e @ (ElementDesc::WheelRail(_)
+            | ElementDesc::GearMesh(_)
+            | ElementDesc::ShaftCoupling(_)
+            | ElementDesc::TractionDrive(_)
+            | ElementDesc::RunningResistance(_)) => {
+                elements.push(crate::railway::build_element(&model, name, e, &mut rail)?);
+            }
         }
     }
     // URDF joint damping as explicit joint dampers.
@@ -671,6 +701,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     },
                     direction: dir(direction)?,
                     torque: false,
+                    reaction: None,
                 }));
                 InputKind::Force {
                     element: elements.len() - 1,
@@ -687,6 +718,36 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     },
                     direction: dir(direction)?,
                     torque: true,
+                    reaction: None,
+                }));
+                InputKind::Force {
+                    element: elements.len() - 1,
+                }
+            }
+            InputDesc::MotorTorque {
+                rotor,
+                stator,
+                axis,
+            } => {
+                let lr = model.resolve_link(rotor, &what)?;
+                let ls = model.resolve_link(stator, &what)?;
+                if lr.body == ls.body {
+                    return Err(Error::input(
+                        &model.path,
+                        format!("{what}: rotor and stator are on the same rigid body"),
+                    ));
+                }
+                let n_l = dir(axis)?;
+                elements.push(Box::new(InputForce {
+                    name: format!("input.{name}"),
+                    input: k,
+                    at: BodyPoint {
+                        body: lr.body,
+                        p_b: DVec3::ZERO,
+                    },
+                    direction: n_l,
+                    torque: true,
+                    reaction: Some((ls.body, ls.x_body_link.rotation * n_l)),
                 }));
                 InputKind::Force {
                     element: elements.len() - 1,
@@ -725,6 +786,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     direction: dir(direction)?,
                 }
             }
+            InputDesc::Signal {} => InputKind::Signal,
         };
         inputs.push(InputSpec {
             name: name.clone(),
@@ -798,6 +860,10 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             road_enabled = *on;
             hit = true;
         }
+        if key == "track" {
+            // Read by the wheel–rail elements when they are built.
+            hit = true;
+        }
         for (e, en) in elements.iter().zip(enabled.iter_mut()) {
             if e.type_name() == key || e.group() == Some(key.as_str()) || e.name() == key {
                 *en = *on;
@@ -805,7 +871,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             }
         }
         if !hit {
-            let mut known: Vec<String> = vec!["road".into()];
+            let mut known: Vec<String> = vec!["road".into(), "track".into()];
             for e in &elements {
                 known.push(e.type_name().into());
                 if let Some(g) = e.group() {
@@ -823,6 +889,11 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             ));
         }
     }
+
+    let driver = match &d.driver {
+        Some(dd) => Some(build_driver(&model, dd)?),
+        None => None,
+    };
 
     let nb = model.bodies.len();
     let nj = model.joints.len();
@@ -843,6 +914,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
         excitation: vec![Excitation::default(); n_slots],
         road,
         road_enabled,
+        driver,
         loops,
         prescribed: Vec::new(),
         t: 0.0,
@@ -862,6 +934,10 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     w.refresh();
     Ok(w)
 }
+
+use super::elements_ev::{
+    build_air_resistance, build_bearing, build_driver, build_hub_motor, build_magic_formula,
+};
 
 /// Body poses at the URDF pose, for element set-up.
 struct UrdfPose;
