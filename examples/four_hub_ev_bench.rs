@@ -1,6 +1,7 @@
-//! Benchmark of the four-hub-motor EV scenario (models/four_hub_ev.toml: 12 s
-//! launch 0 → 65 km/h at 1.5 m/s² on an ISO 8608 class B road, ideal torque
-//! sources): wall time and real-time factor of
+//! Benchmark of the four-hub-motor EV scenario with ideal torque sources
+//! (models/four_hub_ev_ideal.toml: 12 s launch 0 → 65 km/h at 1.5 m/s² on an
+//! ISO 8608 class B road; the coupled drives and UMF are timed by
+//! `four_hub_ev_coupled_bench`): wall time and real-time factor of
 //! 1. the bare step loop (driver, elements, rapier, road; no sensors),
 //! 2. `sim::run` with all sensors and no files,
 //! 3. `sim::run` writing the rerun recording and the CSV.
@@ -41,7 +42,7 @@ fn main() {
         .filter(|c| c.len() == 2 && c[0] == "--set")
         .map(|c| c[1].clone())
         .collect();
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/four_hub_ev.toml");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/four_hub_ev_ideal.toml");
     let model = Arc::new(emvib::model::load(&path, &sets).expect("model"));
     let sc = model.desc.scenario.clone();
     println!(

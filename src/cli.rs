@@ -55,6 +55,9 @@ pub enum Command {
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
+        /// Write the description's [[spectrograms]] as PNG files into this folder.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
     },
     /// Load and validate a model; print its structure.
     Check {
@@ -170,6 +173,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
             csv,
             no_equilibrium,
             quiet,
+            plots,
         } => {
             let mut extra = Vec::new();
             if let Some(d) = duration {
@@ -193,6 +197,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 equilibrium: if no_equilibrium { Some(false) } else { None },
                 progress: !quiet,
                 quiet,
+                plots,
             };
             let s = sim::run(model.clone(), &opts, Some(stop))?;
             if !quiet {

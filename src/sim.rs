@@ -74,6 +74,8 @@ pub struct RunOptions {
     pub equilibrium: Option<bool>,
     pub progress: bool,
     pub quiet: bool,
+    /// Folder for the PNG files of the description's `[[spectrograms]]`.
+    pub plots: Option<PathBuf>,
 }
 
 /// Summary of a run.
@@ -112,6 +114,8 @@ pub fn prepare(
     } else {
         None
     };
+    // Elements measuring from the start state (equilibrium) capture it.
+    w.set_reference_state();
     // Initial conditions.
     if let Some(init) = &model.desc.scenario.initial {
         let n = w.ndofs;
@@ -322,6 +326,26 @@ pub fn run(
         }
     }
 
+    // Time–frequency maps: channels to keep in memory for the end of the run.
+    let spectro_jobs =
+        if (rrd.is_some() || opts.plots.is_some()) && !model.desc.spectrograms.is_empty() {
+            crate::record::spectrogram::plan(&model.desc.spectrograms, &sensors.channels)
+                .map_err(|e| Error::input(&model.path, e))?
+        } else {
+            Vec::new()
+        };
+    let mut keep = vec![false; sensors.channels.len()];
+    for j in &spectro_jobs {
+        for c in [Some(j.channel), j.speed, j.switching]
+            .into_iter()
+            .flatten()
+        {
+            keep[c] = true;
+        }
+    }
+    let mut kept: Vec<crate::record::spectrogram::Record> =
+        vec![Default::default(); sensors.channels.len()];
+
     let n_steps = (sc.duration / sc.dt).round() as u64;
     let display_every = ((1.0 / sc.display_rate_hz) / sc.dt).round().max(1.0) as u64;
     let t0 = std::time::Instant::now();
@@ -366,6 +390,10 @@ pub fn run(
                     write_err.get_or_insert(e);
                 }
             }
+            if keep[c] {
+                kept[c].t.push(tc);
+                kept[c].v.push(v);
+            }
             let (fi, k) = csv_of[c];
             if fi != usize::MAX {
                 if let Err(e) = csvs[fi].set(k, tc, v) {
@@ -402,6 +430,31 @@ pub fn run(
         b.finish_and_clear();
     }
     let wall_s = t0.elapsed().as_secs_f64();
+    // Maps of what was recorded (also after a failure: up to that moment).
+    if let Some(dir) = &opts.plots {
+        if !spectro_jobs.is_empty() {
+            std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+        }
+    }
+    for j in &spectro_jobs {
+        match crate::record::spectrogram::render(j, &kept) {
+            Ok(img) => {
+                if let Some(dir) = &opts.plots {
+                    let p = dir.join(format!("{}.png", j.name));
+                    img.write_png(&p).map_err(|e| Error::output(&p, e))?;
+                    outputs.push(p);
+                }
+                if let Some(r) = &rrd {
+                    r.log_image(&format!("spectrograms/{}", j.name), &img)?;
+                }
+            }
+            Err(e) => {
+                if !opts.quiet {
+                    eprintln!("warning: {e}");
+                }
+            }
+        }
+    }
     if let Some(r) = rrd.take() {
         if let Some(f) = &failure {
             let _ = r.log_text("failure", &f.to_string());

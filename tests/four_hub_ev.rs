@@ -1,5 +1,6 @@
-//! The four-hub-motor EV (models/four_hub_ev.toml) reduces to the EV paper's
-//! equations: static wheel loads are eqs. 10–13, the standstill vertical modes
+//! The four-hub-motor EV with ideal torque sources (models/four_hub_ev_ideal.toml,
+//! the mechanics of models/four_hub_ev.toml without drive electrics and UMF)
+//! reduces to the EV paper's equations: static wheel loads are eqs. 10–13, the standstill vertical modes
 //! equal an 11-DOF M, C, K written out by hand for the same geometry, a
 //! launch on a flat road follows the 1.5 m/s² profile with small slip and the
 //! squat of eqs. 1 and 3 plus the terms the 3D model adds, and the random road
@@ -46,7 +47,7 @@ fn ys() -> [f64; 4] {
 
 fn model(sets: &[&str]) -> Arc<emvib::model::Model> {
     let s: Vec<String> = sets.iter().map(|x| x.to_string()).collect();
-    Arc::new(emvib::model::load(&repo("models/four_hub_ev.toml"), &s).unwrap())
+    Arc::new(emvib::model::load(&repo("models/four_hub_ev_ideal.toml"), &s).unwrap())
 }
 
 fn element(w: &World, name: &str) -> usize {
@@ -431,7 +432,7 @@ fn same_seed_same_bits_other_seeds_same_statistics() {
 #[test]
 fn torque_demand_is_a_linear_input_of_an_ideal_source() {
     // τ = 0: the motor applies the demand itself, so linearization sees it.
-    let m = model(&["elements.motor_fl.drive.tau_s=0.0"]);
+    let m = model(&["drive.ideal_lag.tau_s=0.0"]);
     let (mut w, _, _) = emvib::sim::prepare(m, true).unwrap();
     let lm = linearize(&mut w, &["torque_fl".into()], &[]).unwrap();
     let b = &lm.inputs[0].b0;

@@ -16,6 +16,10 @@
 //! [`crate::drive::pmsm::PmsmDrive::advance`]`(dt, θ_m, ω_m, T*) -> DriveStep`,
 //! whose `torque_mean` is the torque to apply.
 //!
+//! The inverter-fed PMSM behind the same interface is
+//! [`crate::drive::hub_pmsm::PmsmHub`] (`type = "pmsm"`); it also hands out
+//! its phase currents ([`HubDrive::phase_currents`]) for the air-gap model.
+//!
 //! # Ideal torque source with first-order lag ([`IdealLag`])
 //! `τ dT/dt = sat(T*) − T` [N m], `sat` the optional symmetric limit
 //! `|T| ≤ T_max`. With `T*` held over the step the exact solution is
@@ -40,6 +44,9 @@ pub enum HubDriveSpec {
         #[serde(default)]
         max_torque_nm: Option<f64>,
     },
+    /// Inverter-fed PMSM with FOC, SVPWM and dead time
+    /// ([`crate::drive::hub_pmsm`]).
+    Pmsm(crate::drive::hub_pmsm::PmsmHubSpec),
 }
 
 /// A bad drive parameter.
@@ -51,6 +58,8 @@ pub enum HubDriveError {
         value: f64,
         hint: &'static str,
     },
+    #[error("drive: {0}")]
+    Invalid(String),
 }
 
 /// The drive of one hub motor (see the module doc).
@@ -68,6 +77,11 @@ pub trait HubDrive: Send + Sync {
     }
     /// Values of the extra output channels.
     fn eval_outputs(&self, _out: &mut Vec<f64>) {}
+    /// Phase currents [A] of the last step (its time mean), for the air-gap
+    /// model; `None` for a drive without phase currents (default).
+    fn phase_currents(&self) -> Option<[f64; 3]> {
+        None
+    }
 }
 
 /// Builds the drive of a spec.
@@ -77,6 +91,7 @@ pub fn build(spec: &HubDriveSpec) -> Result<Box<dyn HubDrive>, HubDriveError> {
             tau_s,
             max_torque_nm,
         } => Ok(Box::new(IdealLag::new(*tau_s, *max_torque_nm)?)),
+        HubDriveSpec::Pmsm(p) => Ok(Box::new(crate::drive::hub_pmsm::PmsmHub::new(p)?)),
     }
 }
 

@@ -4,6 +4,7 @@
 
 pub mod controllers;
 pub mod hub;
+pub mod hub_pmsm;
 pub mod transforms;
 
 // PMSM drive electrics.

@@ -11,12 +11,19 @@
 //! stator at the step start, `θ_m` (integrated from `ω_m`), and the relative
 //! speed `ω_m = (ω_r − ω_s)·a` (held over the step).
 //!
-//! Left out here (drive matters): torque ripple, losses and electromagnetic
-//! forces other than the torque (unbalanced magnetic pull belongs to an
-//! air-gap element).
+//! With an `umf` table (or `[drive] umf = true`) the element also applies the
+//! unbalanced magnetic force of the air-gap model, evaluated with the drive's
+//! phase currents, the rotor angle θ_m and the eccentricity of its two bodies
+//! (two-way coupling, [`super::hub_umf`]); the drive must then have phase
+//! currents (`type = "pmsm"`). The UMF lives here because it needs the
+//! drive's currents and angle of the same step.
+//!
+//! Left out here (drive matters): torque ripple and losses of the ideal
+//! source (the PMSM drive has the ripple).
 
 use super::*;
 use crate::drive::hub::HubDrive;
+use crate::force::hub_umf::MotorUmf;
 
 pub struct HubMotor {
     pub name: String,
@@ -30,6 +37,8 @@ pub struct HubMotor {
     pub drive: Box<dyn HubDrive>,
     /// Rotor angle relative to the stator [rad] (integrated).
     pub theta_m: f64,
+    /// Unbalanced magnetic force (None: off).
+    pub umf: Option<MotorUmf>,
 }
 
 impl HubMotor {
@@ -57,6 +66,12 @@ impl ForceElement for HubMotor {
         self.group.as_deref()
     }
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
+        if let Some(u) = &self.umf {
+            if let Some((f_s, f_r, p)) = u.forces(s, self.stator, self.rotor) {
+                out.add_at_point(s, self.stator, p, f_s);
+                out.add_at_point(s, self.rotor, p, f_r);
+            }
+        }
         let t = self.torque(s);
         if t == 0.0 {
             return;
@@ -78,6 +93,11 @@ impl ForceElement for HubMotor {
         .map(|s| s.to_string())
         .collect();
         v.extend(self.drive.outputs());
+        // A drive with phase currents always lists the UMF channels (zero
+        // with the UMF off), so a recording keeps its layout across ablations.
+        if self.umf.is_some() || self.drive.phase_currents().is_some() {
+            v.extend(MotorUmf::outputs().iter().map(|s| s.to_string()));
+        }
         v
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
@@ -92,14 +112,32 @@ impl ForceElement for HubMotor {
             t * w,
         ]);
         self.drive.eval_outputs(out);
+        if let Some(u) = &self.umf {
+            u.eval_outputs(s, self.stator, self.rotor, out);
+        } else if self.drive.phase_currents().is_some() {
+            out.extend([0.0; 7]);
+        }
     }
     fn advance(&mut self, s: &StateView, dt: f64) {
         let w = self.omega_m(s);
         self.drive
             .advance(dt, self.theta_m, w, s.inputs[self.demand]);
+        let theta_mid = self.theta_m + 0.5 * w * dt;
         if w.is_finite() {
             self.theta_m += w * dt;
         }
+        if let Some(u) = &mut self.umf {
+            let i = self.drive.phase_currents().unwrap_or([0.0; 3]);
+            u.advance(s, self.stator, self.rotor, i, theta_mid);
+        }
+    }
+    fn set_reference(&mut self, s: &StateView) {
+        if let Some(u) = &mut self.umf {
+            u.set_reference(s, self.stator, self.rotor);
+        }
+    }
+    fn failure(&self) -> Option<String> {
+        self.umf.as_ref().and_then(|u| u.failure.clone())
     }
     fn bodies(&self) -> Vec<usize> {
         vec![self.stator, self.rotor]
@@ -122,6 +160,7 @@ mod tests {
             demand: 0,
             drive: Box::new(IdealLag::new(0.0, None).unwrap()),
             theta_m: 0.0,
+            umf: None,
         };
         let st = [
             BodyState::GROUND,

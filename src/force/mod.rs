@@ -14,6 +14,7 @@ pub mod air_resistance;
 pub mod bearing;
 pub mod bushing;
 pub mod hub_motor;
+pub mod hub_umf;
 pub mod input_force;
 pub mod joint_spring;
 pub mod magic_formula;
@@ -139,6 +140,15 @@ pub trait ForceElement: Send + Sync {
     fn bodies(&self) -> Vec<usize>;
     /// Excitation slots this element reads (e.g. the tyre's road slot).
     fn excitation_slot(&self) -> Option<usize> {
+        None
+    }
+    /// Called once when the run's reference state is fixed (after the static
+    /// equilibrium, before initial offsets; see [`crate::sim::prepare`]):
+    /// elements that measure from the start state capture it here.
+    fn set_reference(&mut self, _s: &StateView) {}
+    /// A condition that must stop the simulation (e.g. rotor–stator contact),
+    /// found by the last [`Self::advance`]; the step fails with this message.
+    fn failure(&self) -> Option<String> {
         None
     }
 }

@@ -37,6 +37,19 @@ pub struct Description {
     /// torque demands into `signal` inputs once per step (default: none).
     #[serde(default)]
     pub driver: Option<DriverDesc>,
+    /// Drive shared by every `hub_motor` without a `drive` of its own
+    /// ([`crate::drive::hub_pmsm::SharedDriveDesc`]; default: none).
+    #[serde(default)]
+    pub drive: Option<crate::drive::hub_pmsm::SharedDriveDesc>,
+    /// Time–frequency maps of recorded channels written after a run
+    /// ([`crate::record::spectrogram::SpectrogramDesc`]; default: none).
+    #[serde(default)]
+    pub spectrograms: Vec<crate::record::spectrogram::SpectrogramDesc>,
+    /// Base description this file extends (resolved by
+    /// [`crate::model::load`]: tables merge key by key, a table with a
+    /// `type` and every other value replace; default: none).
+    #[serde(default)]
+    pub extends: Option<String>,
     pub scenario: ScenarioDesc,
 }
 
@@ -224,8 +237,15 @@ pub enum ElementDesc {
         axis: [f64; 3],
         /// `signal` input carrying the torque demand [N m].
         demand: String,
-        /// The drive (`type = "ideal_lag"`, …).
-        drive: crate::drive::hub::HubDriveSpec,
+        /// The drive (`type = "ideal_lag"`, `"pmsm"`); default: the shared
+        /// `[drive]` table.
+        #[serde(default)]
+        drive: Option<crate::drive::hub::HubDriveSpec>,
+        /// Unbalanced magnetic force of the air gap
+        /// ([`crate::force::hub_umf::UmfSpec`]; needs a PMSM `drive`);
+        /// default: none (with the shared `[drive]`: its `umf`/`airgap`).
+        #[serde(default)]
+        umf: Option<crate::force::hub_umf::UmfSpec>,
         #[serde(default)]
         group: Option<String>,
     },

@@ -125,20 +125,31 @@ pub struct Model {
 }
 
 /// Reads a description file, applies `--set` overrides and builds the model.
+///
+/// A file with a top-level `extends = "base.toml"` (same folder) is the base
+/// description with this file merged over it: tables merge key by key
+/// (a table that gives `type` replaces the base's table), every other value
+/// (arrays included) replaces the base's; bases may extend further bases. Relative paths in the result are resolved from `path`.
 pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::input(path, format!("cannot read description: {e}")))?;
+    let (extended, bases) = resolve_extends(path, &text)?;
     // First read the file as written, so errors carry its line numbers.
-    let desc: Description = toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?;
+    let desc: Option<Description> = match &extended {
+        None => Some(toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?),
+        Some(_) => None,
+    };
     let overrides: Vec<overrides::Override> = sets
         .iter()
         .map(|s| overrides::parse(s))
         .collect::<Result<_>>()?;
-    let desc = if overrides.is_empty() {
-        desc
+    let desc = if let (true, Some(d)) = (overrides.is_empty(), desc) {
+        d
     } else {
-        let mut table: toml::Table =
-            toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?;
+        let mut table: toml::Table = match extended {
+            Some(t) => t,
+            None => toml::from_str(&text).map_err(|e| Error::input(path, toml_msg(&e)))?,
+        };
         let existed = overrides::apply(&mut table, &overrides)?;
         use serde::Deserialize;
         Description::deserialize(toml::Value::Table(table)).map_err(|e| {
@@ -157,8 +168,85 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
         })?
     };
     let mut m = build(desc, path)?;
+    for b in &bases {
+        m.provenance.add_file(b)?;
+    }
     m.provenance.overrides = sets.to_vec();
     Ok(m)
+}
+
+/// The merged table of a file with `extends` (and the base files read), or
+/// `None` for a file without.
+fn resolve_extends(path: &Path, text: &str) -> Result<(Option<toml::Table>, Vec<PathBuf>)> {
+    let Ok(mut table) = toml::from_str::<toml::Table>(text) else {
+        return Ok((None, Vec::new()));
+    };
+    if !table.contains_key("extends") {
+        return Ok((None, Vec::new()));
+    }
+    let mut bases = Vec::new();
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut chain = vec![path.to_path_buf()];
+    // Walk the chain of bases first, then merge from the innermost out.
+    let mut layers = Vec::new();
+    loop {
+        let Some(v) = table.remove("extends") else {
+            layers.push(table);
+            break;
+        };
+        let here = chain.last().cloned().unwrap_or_default();
+        let Some(name) = v.as_str() else {
+            return Err(Error::input(
+                &here,
+                "extends must be a file name (a string)",
+            ));
+        };
+        let base = dir.join(name);
+        if Path::new(name)
+            .parent()
+            .is_some_and(|p| !p.as_os_str().is_empty())
+        {
+            return Err(Error::input(
+                &here,
+                format!(
+                    "extends = '{name}': the base must be in the same folder (relative paths are resolved from the extending file)"
+                ),
+            ));
+        }
+        if chain.contains(&base) || chain.len() > 16 {
+            return Err(Error::input(
+                &here,
+                format!("extends = '{name}': cycle of bases"),
+            ));
+        }
+        let t = std::fs::read_to_string(&base)
+            .map_err(|e| Error::input(&here, format!("extends = '{name}': cannot read: {e}")))?;
+        layers.push(table);
+        table = toml::from_str(&t).map_err(|e| Error::input(&base, toml_msg(&e)))?;
+        chain.push(base.clone());
+        bases.push(base);
+    }
+    let mut merged = layers.pop().unwrap_or_default();
+    while let Some(over) = layers.pop() {
+        merge_table(&mut merged, over);
+    }
+    Ok((Some(merged), bases))
+}
+
+/// Merges `over` into `base`: tables key by key, except that a table naming
+/// its `type` (an element, a profile, a drive: another kind of thing)
+/// replaces the base's table; other values replace.
+fn merge_table(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("type") => {
+                merge_table(b, o)
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
 }
 
 fn toml_msg(e: &toml::de::Error) -> String {

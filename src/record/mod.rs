@@ -4,3 +4,4 @@ pub mod csv;
 pub mod modes;
 pub mod plot;
 pub mod rerun_out;
+pub mod spectrogram;

@@ -201,6 +201,16 @@ impl RerunWriter {
             .map_err(|e| err(&self.path, e))
     }
 
+    /// Logs a static RGB image at `entity` (e.g. a spectrogram plot).
+    pub fn log_image(&self, entity: &str, img: &crate::record::plot::Image) -> Result<()> {
+        self.rec
+            .log_static(
+                entity,
+                &rerun::Image::from_rgb24(img.rgb.clone(), [img.width, img.height]),
+            )
+            .map_err(|e| err(&self.path, e))
+    }
+
     /// Access to the stream for other archetypes (images, tensors).
     pub fn stream(&self) -> &rerun::RecordingStream {
         &self.rec

@@ -227,6 +227,7 @@ pub(super) fn build_hub_motor(model: &Model, name: &str, e: &ElementDesc) -> Res
         axis,
         demand,
         drive,
+        umf,
         group,
     } = e
     else {
@@ -244,18 +245,112 @@ pub(super) fn build_hub_motor(model: &Model, name: &str, e: &ElementDesc) -> Res
     }
     let a = unit(model, &what, "axis", *axis)?;
     let k = signal_input(model, &what, "demand", demand)?;
-    let drive = crate::drive::hub::build(drive)
+    // The element's own drive, or the shared [drive] table.
+    let (spec, umf_spec) = match (drive, &model.desc.drive) {
+        (Some(d), _) => (d.clone(), umf.clone()),
+        (None, Some(shared)) => {
+            if umf.is_some() {
+                return Err(bad(
+                    model,
+                    &what,
+                    "umf is given but the drive comes from [drive]: set [drive] umf and [drive.airgap] instead (or give this element its own drive)",
+                ));
+            }
+            shared
+                .resolve()
+                .map_err(|err| bad(model, &what, format!("[drive]: {err}")))?
+        }
+        (None, None) => {
+            return Err(bad(
+                model,
+                &what,
+                "no drive: give `drive = { type = \"ideal_lag\", … }` or `{ type = \"pmsm\", … }`, or a shared [drive] table",
+            ));
+        }
+    };
+    let built = crate::drive::hub::build(&spec)
         .map_err(|err| bad(model, &what, format!("drive: {err}")))?;
+    let axis_s = ls.x_body_link.rotation * a;
+    let umf = match umf_spec {
+        None => None,
+        Some(u) => Some(build_umf(model, &what, &spec, &u, ls, lr, axis_s)?),
+    };
     Ok(HubMotor {
         name: name.to_string(),
         group: group.clone(),
         stator: ls.body,
         rotor: lr.body,
-        axis_s: ls.x_body_link.rotation * a,
+        axis_s,
         demand: k,
-        drive,
+        drive: built,
         theta_m: 0.0,
+        umf,
     })
+}
+
+/// The UMF part of a hub motor: air-gap model, frames, consistency with the drive.
+fn build_umf(
+    model: &Model,
+    what: &str,
+    drive: &crate::drive::hub::HubDriveSpec,
+    u: &crate::force::hub_umf::UmfSpec,
+    ls: crate::model::LinkFrame,
+    lr: crate::model::LinkFrame,
+    axis_s: DVec3,
+) -> Result<crate::force::hub_umf::MotorUmf> {
+    use crate::drive::hub::HubDriveSpec;
+    let HubDriveSpec::Pmsm(p) = drive else {
+        return Err(bad(
+            model,
+            what,
+            "umf needs the drive's phase currents: use a drive of type = \"pmsm\"",
+        ));
+    };
+    let cfg = p
+        .resolve()
+        .map_err(|err| bad(model, what, format!("drive: {err}")))?;
+    let geom = u
+        .machine
+        .resolve()
+        .map_err(|err| bad(model, what, format!("umf: {err}")))?;
+    let ag = crate::drive::airgap::AirgapModel::new(&geom)
+        .map_err(|err| bad(model, what, format!("umf: {err}")))?;
+    // The drive and the field model must describe the same machine.
+    if geom.pole_pairs != cfg.motor.pole_pairs as usize {
+        return Err(bad(
+            model,
+            what,
+            format!(
+                "umf: the air-gap machine has {} pole pairs, the drive's motor {}",
+                geom.pole_pairs, cfg.motor.pole_pairs
+            ),
+        ));
+    }
+    let psi = ag.pm_flux_linkage();
+    if (psi / cfg.motor.psi_f - 1.0).abs() > 0.02 {
+        return Err(bad(
+            model,
+            what,
+            format!(
+                "umf: the air-gap machine's PM flux linkage {psi:.5} Wb differs from the drive's psi_f = {:.5} Wb by more than 2 %: the UMF and the torque would belong to different machines",
+                cfg.motor.psi_f
+            ),
+        ));
+    }
+    let p_s = model.point_in_body(ls, u.centre);
+    let x_s0 = model.bodies[ls.body].x_world_body0;
+    let x_r0 = model.bodies[lr.body].x_world_body0;
+    let p_r = tp(&x_r0.inverse(), tp(&x_s0, p_s));
+    crate::force::hub_umf::MotorUmf::new(
+        ag,
+        p_s,
+        p_r,
+        axis_s,
+        ls.x_body_link.rotation,
+        cfg.motor.theta_e_offset / cfg.motor.pole_pairs as f64,
+        u.eccentricity,
+    )
+    .map_err(|err| bad(model, what, format!("umf: {err}")))
 }
 
 fn road_load(model: &Model, what: &str, e: &ElementDesc) -> Result<RoadLoad> {

@@ -198,6 +198,22 @@ impl World {
         }
     }
 
+    /// Fixes the reference state of every element at the current state
+    /// ([`ForceElement::set_reference`]); [`crate::sim::prepare`] calls it
+    /// after the static equilibrium.
+    pub fn set_reference_state(&mut self) {
+        let s = StateView {
+            t: self.t,
+            bodies: &self.states,
+            joints: &self.jstates,
+            excitation: &self.excitation,
+            inputs: &self.input_values,
+        };
+        for e in self.elements.iter_mut() {
+            e.set_reference(&s);
+        }
+    }
+
     /// Updates the excitation slots from the road and road-type inputs.
     pub fn update_excitation(&mut self) {
         assemble::update_excitation(self);
@@ -223,6 +239,15 @@ impl World {
                 if *on {
                     e.advance(&s, dt);
                 }
+            }
+        }
+        // An element may refuse to go on (rotor–stator contact, …).
+        for (e, on) in self.elements.iter().zip(&self.enabled) {
+            if let (true, Some(msg)) = (*on, e.failure()) {
+                return Err(Error::simulation(
+                    self.t,
+                    format!("element '{}' ({}): {msg}", e.name(), e.type_name()),
+                ));
             }
         }
         // Elements → wrenches.
