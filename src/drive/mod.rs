@@ -3,6 +3,7 @@
 //! control; air-gap field and unbalanced magnetic forces.
 
 pub mod controllers;
+pub mod em_orders;
 pub mod hub;
 pub mod hub_pmsm;
 pub mod transforms;
