@@ -49,15 +49,16 @@ pub enum Command {
         /// Also write the sensors as CSV.
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Write the `[analysis]` spectra and spectrograms and the
+        /// `[[spectrograms]]` maps as PNG files into this folder.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
         /// Start from the URDF pose instead of static equilibrium.
         #[arg(long)]
         no_equilibrium: bool,
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
-        /// Write the description's [[spectrograms]] as PNG files into this folder.
-        #[arg(long, value_name = "DIR")]
-        plots: Option<PathBuf>,
     },
     /// Load and validate a model; print its structure.
     Check {
@@ -171,9 +172,9 @@ fn dispatch(cli: Cli) -> Result<u8> {
             dt,
             out,
             csv,
+            plots,
             no_equilibrium,
             quiet,
-            plots,
         } => {
             let mut extra = Vec::new();
             if let Some(d) = duration {

@@ -39,6 +39,7 @@
     clippy::too_many_arguments
 )]
 
+pub mod analysis;
 pub mod cli;
 pub mod cli_frf;
 pub mod cli_tyre;
@@ -50,6 +51,7 @@ pub mod linear;
 pub mod math;
 pub mod model;
 pub mod rail;
+pub mod railway;
 pub mod record;
 pub mod sensor;
 pub mod signal;

@@ -74,7 +74,7 @@ pub struct RunOptions {
     pub equilibrium: Option<bool>,
     pub progress: bool,
     pub quiet: bool,
-    /// Folder for the PNG files of the description's `[[spectrograms]]`.
+    /// Folder for the PNG files of `[analysis]` and `[[spectrograms]]` (default: none).
     pub plots: Option<PathBuf>,
 }
 
@@ -146,6 +146,8 @@ pub fn prepare(
         }
         w.set_velocities(&vel);
     }
+    // Railway vehicles start rolling at their initial speed.
+    crate::railway::rolling::apply(&mut w)?;
     // Step check.
     let limit = if w.ndofs > 0 && w.ndofs <= 600 {
         let saved = w.save_state();
@@ -345,6 +347,14 @@ pub fn run(
     }
     let mut kept: Vec<crate::record::spectrogram::Record> =
         vec![Default::default(); sensors.channels.len()];
+    // Spectra and spectrograms of `[analysis]`, kept in memory during the run.
+    let mut analysis =
+        match &model.desc.analysis {
+            Some(a) if opts.plots.is_some() || rrd.is_some() => Some(
+                crate::analysis::Collector::new(a, &sensors.channels, &model.path)?,
+            ),
+            _ => None,
+        };
 
     let n_steps = (sc.duration / sc.dt).round() as u64;
     let display_every = ((1.0 / sc.display_rate_hz) / sc.dt).round().max(1.0) as u64;
@@ -393,6 +403,9 @@ pub fn run(
             if keep[c] {
                 kept[c].t.push(tc);
                 kept[c].v.push(v);
+            }
+            if let Some(a) = analysis.as_mut() {
+                a.push(c, tc, v);
             }
             let (fi, k) = csv_of[c];
             if fi != usize::MAX {
@@ -452,6 +465,18 @@ pub fn run(
                 if !opts.quiet {
                     eprintln!("warning: {e}");
                 }
+            }
+        }
+    }
+    if let (Some(a), None, false) = (&analysis, &failure, interrupted) {
+        let (files, skipped) = a.finish(opts.plots.as_deref(), rrd.as_ref().map(|r| r.stream()))?;
+        outputs.extend(files);
+        for m in skipped {
+            if !opts.quiet {
+                eprintln!("warning: analysis skipped: {m}");
+            }
+            if let Some(r) = &rrd {
+                let _ = r.log_text("analysis/skipped", &m);
             }
         }
     }

@@ -13,13 +13,18 @@
 pub mod air_resistance;
 pub mod bearing;
 pub mod bushing;
+pub mod gear_mesh;
 pub mod hub_motor;
 pub mod hub_umf;
 pub mod input_force;
 pub mod joint_spring;
 pub mod magic_formula;
 pub mod point_tyre;
+pub mod running_resistance;
+pub mod shaft_coupling;
 pub mod spring_damper;
+pub mod traction_drive;
+pub mod wheel_rail;
 
 use crate::math::*;
 
