@@ -46,7 +46,7 @@ pub enum HubDriveSpec {
     },
     /// Inverter-fed PMSM with FOC, SVPWM and dead time
     /// ([`crate::drive::hub_pmsm`]).
-    Pmsm(crate::drive::hub_pmsm::PmsmHubSpec),
+    Pmsm(Box<crate::drive::hub_pmsm::PmsmHubSpec>),
 }
 
 /// A bad drive parameter.

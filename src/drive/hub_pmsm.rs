@@ -261,7 +261,7 @@ impl SharedDriveDesc {
     ) -> Result<(HubDriveSpec, Option<crate::force::hub_umf::UmfSpec>), HubDriveError> {
         let drive = match self.kind {
             SharedDriveType::Pmsm => match &self.pmsm {
-                Some(p) => HubDriveSpec::Pmsm(p.clone()),
+                Some(p) => HubDriveSpec::Pmsm(Box::new(p.clone())),
                 None => {
                     return Err(HubDriveError::Invalid(
                         "[drive] type = \"pmsm\" needs a [drive.pmsm] table (e.g. preset = \"six_by_six_iwm\")"

@@ -392,7 +392,7 @@ mod tests {
              speed_channel = \"m.speed_rpm\"\npole_pairs = 16\nswitching_channel = \"m.f_s\"\n\
              lines = [{ fc = [1, 5, 7] }, { fs = 1, fc = [-2, 2] }]\n",
         );
-        let j = plan(&[ok.clone()], &chans).unwrap();
+        let j = plan(std::slice::from_ref(&ok), &chans).unwrap();
         assert_eq!(j[0].name, "m_i_a");
         assert_eq!(
             (j[0].channel, j[0].speed, j[0].switching),
