@@ -49,8 +49,9 @@ pub enum Command {
         /// Also write the sensors as CSV.
         #[arg(long)]
         csv: Option<PathBuf>,
-        /// Write the `[analysis]` spectra and spectrograms as PNG into this folder.
-        #[arg(long)]
+        /// Write the `[analysis]` spectra and spectrograms and the
+        /// `[[spectrograms]]` maps as PNG files into this folder.
+        #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
         /// Start from the URDF pose instead of static equilibrium.
         #[arg(long)]

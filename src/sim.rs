@@ -74,7 +74,7 @@ pub struct RunOptions {
     pub equilibrium: Option<bool>,
     pub progress: bool,
     pub quiet: bool,
-    /// Folder for the PNG plots of `[analysis]` (default: none).
+    /// Folder for the PNG files of `[analysis]` and `[[spectrograms]]` (default: none).
     pub plots: Option<PathBuf>,
 }
 
@@ -114,6 +114,8 @@ pub fn prepare(
     } else {
         None
     };
+    // Elements measuring from the start state (equilibrium) capture it.
+    w.set_reference_state();
     // Initial conditions.
     if let Some(init) = &model.desc.scenario.initial {
         let n = w.ndofs;
@@ -326,6 +328,25 @@ pub fn run(
         }
     }
 
+    // Time–frequency maps: channels to keep in memory for the end of the run.
+    let spectro_jobs =
+        if (rrd.is_some() || opts.plots.is_some()) && !model.desc.spectrograms.is_empty() {
+            crate::record::spectrogram::plan(&model.desc.spectrograms, &sensors.channels)
+                .map_err(|e| Error::input(&model.path, e))?
+        } else {
+            Vec::new()
+        };
+    let mut keep = vec![false; sensors.channels.len()];
+    for j in &spectro_jobs {
+        for c in [Some(j.channel), j.speed, j.switching]
+            .into_iter()
+            .flatten()
+        {
+            keep[c] = true;
+        }
+    }
+    let mut kept: Vec<crate::record::spectrogram::Record> =
+        vec![Default::default(); sensors.channels.len()];
     // Spectra and spectrograms of `[analysis]`, kept in memory during the run.
     let mut analysis =
         match &model.desc.analysis {
@@ -379,6 +400,10 @@ pub fn run(
                     write_err.get_or_insert(e);
                 }
             }
+            if keep[c] {
+                kept[c].t.push(tc);
+                kept[c].v.push(v);
+            }
             if let Some(a) = analysis.as_mut() {
                 a.push(c, tc, v);
             }
@@ -418,6 +443,31 @@ pub fn run(
         b.finish_and_clear();
     }
     let wall_s = t0.elapsed().as_secs_f64();
+    // Maps of what was recorded (also after a failure: up to that moment).
+    if let Some(dir) = &opts.plots {
+        if !spectro_jobs.is_empty() {
+            std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+        }
+    }
+    for j in &spectro_jobs {
+        match crate::record::spectrogram::render(j, &kept) {
+            Ok(img) => {
+                if let Some(dir) = &opts.plots {
+                    let p = dir.join(format!("{}.png", j.name));
+                    img.write_png(&p).map_err(|e| Error::output(&p, e))?;
+                    outputs.push(p);
+                }
+                if let Some(r) = &rrd {
+                    r.log_image(&format!("spectrograms/{}", j.name), &img)?;
+                }
+            }
+            Err(e) => {
+                if !opts.quiet {
+                    eprintln!("warning: {e}");
+                }
+            }
+        }
+    }
     if let (Some(a), None, false) = (&analysis, &failure, interrupted) {
         let (files, skipped) = a.finish(opts.plots.as_deref(), rrd.as_ref().map(|r| r.stream()))?;
         outputs.extend(files);

@@ -3,7 +3,9 @@
 //! control; air-gap field and unbalanced magnetic forces.
 
 pub mod controllers;
+pub mod em_orders;
 pub mod hub;
+pub mod hub_pmsm;
 pub mod transforms;
 
 // PMSM drive electrics.

@@ -2,8 +2,9 @@
 //!
 //! A file whose top level has `extends = "PATH"` (relative to that file) is
 //! the base description with this file's tables merged in: tables (also
-//! inline tables) merge key by key, recursively; any other value replaces the
-//! base's. An optional top-level `remove = ["loops.fl_ball", …]` lists dotted
+//! inline tables) merge key by key, recursively, except that a table giving
+//! its own `type` (an element, a drive, a profile: another kind of thing)
+//! replaces the base's table whole; any other value replaces the base's. An optional top-level `remove = ["loops.fl_ball", …]` lists dotted
 //! keys deleted from the base before the merge (a key that is not there is
 //! an error). A base may itself extend another (up to 8 levels; a cycle is an
 //! error). The base's `[model] urdf` is re-anchored to the extending file's
@@ -133,11 +134,14 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Merges `over` into `base`: tables recursively, other values replaced.
+/// Merges `over` into `base`: tables recursively (a table with a `type`
+/// key replaces the base's), other values replaced.
 pub fn merge(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("type") => {
+                merge(b, o)
+            }
             (_, v) => {
                 base.insert(k, v);
             }
@@ -165,6 +169,10 @@ mod tests {
             "a = 2\n[t]\nx = 1\ny = [5]\n[t.u]\nz = 3\nw = 4\n[r]\np = { k = 1, c = 9 }\n[n]\nq = true\n",
         );
         assert_eq!(b, want);
+        // A table naming its type is another thing: it replaces, it does not merge.
+        let mut b = table("[d]\ntype = \"pmsm\"\numf = true\n[d.pmsm]\npreset = \"x\"\n");
+        merge(&mut b, table("[d]\ntype = \"ideal_lag\"\ntau_s = 0.001\n"));
+        assert_eq!(b, table("[d]\ntype = \"ideal_lag\"\ntau_s = 0.001\n"));
     }
 
     #[test]

@@ -126,6 +126,9 @@ pub struct Model {
 }
 
 /// Reads a description file, applies `--set` overrides and builds the model.
+///
+/// A file with a top-level `extends = "base.toml"` is the base description
+/// with this file merged over it ([`extends`]).
 pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::input(path, format!("cannot read description: {e}")))?;
