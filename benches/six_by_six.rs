@@ -1,5 +1,5 @@
 //! Six-by-six vehicle timings (`cargo bench --bench six_by_six`): the 10 s
-//! class C road run at 30 m/s (dt = 1e-4 s) in the three joint layouts —
+//! class C road run at 30 m/s (dt = 2e-4 s, models/six_by_six_road_c30.toml) in the three joint layouts —
 //! default (small multibodies, ball joints and top mounts as loop joints),
 //! one multibody (top mounts only) and maximal coordinates (every joint a
 //! loop joint) — with wall and CPU time, real-time factor, the largest loop
