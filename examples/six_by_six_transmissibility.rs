@@ -118,7 +118,10 @@ fn sine_dwell(input: &str, outputs: &[&str], f: f64, amp: f64) -> Vec<f64> {
         .iter()
         .position(|i| i.name == input)
         .expect("input");
-    let InputKind::Prescribed { body, direction } = w.inputs[k].kind.clone() else {
+    let InputKind::Prescribed {
+        body, direction, ..
+    } = w.inputs[k].kind.clone()
+    else {
         panic!("{input} is not a prescribed motion");
     };
     w.activate_prescribed(k).expect("prescribed");
@@ -313,6 +316,44 @@ fn main() {
             );
         }
     }
+    // The same inputs with the rotor's other five DOF free (only its centre
+    // moves vertically as prescribed, as an ADAMS motion on one DOF).
+    println!("\nThe same with the rotor's other five DOF free (inputs *_rotor_z_free), dB:");
+    println!(
+        "{:<16} {:<16} {:>8} {:>16} {:>8} {:>14}",
+        "input", "output", "0.1 Hz", "peak 1-10 Hz", "4 Hz", "max >10 Hz"
+    );
+    for (fig, input, label) in [
+        (16, "rr_rotor_z_free", "right rear"),
+        (17, "mr_rotor_z_free", "right middle"),
+        (18, "fr_rotor_z_free", "right front"),
+    ] {
+        let c = curves(&[], input, &POINTS, &freqs);
+        let s: Vec<(String, &[f64], &[f64])> = POINTS
+            .iter()
+            .enumerate()
+            .map(|(o, p)| (p.to_string(), &c.freqs[..], &c.db[o][..]))
+            .collect();
+        plot(
+            &out.join(format!("fig{fig}_{input}.svg")),
+            &format!("Fig. {fig}: input at the {label} rotor (other DOF free), 85 N/mm"),
+            &s,
+        );
+        for (o, p) in POINTS.iter().enumerate() {
+            let (pk, fpk) = band_max(&c, o, 1.0, 10.0);
+            let (hi, _) = band_max(&c, o, 10.0, 100.0);
+            println!(
+                "{:<16} {:<16} {:>8.2} {:>8.2} @{:>5.2} {:>8.2} {:>14.2}",
+                input,
+                p,
+                at(&c, o, 0.1),
+                pk,
+                fpk,
+                at(&c, o, 4.0),
+                hi
+            );
+        }
+    }
     // The rotor's other five DOF are held by a prescribed motion, which pins
     // the body to the ground at that corner through the stiff bearing. For
     // contrast: the ratio of body to rotor acceleration when the same corner
@@ -389,11 +430,15 @@ fn main() {
     println!(
         "\nSine dwells, 1 mm rotor displacement (right front input), time domain vs linear FRF [dB]:"
     );
-    for f in [4.0, 10.0, 20.0, 50.0] {
-        let td = sine_dwell("fr_rotor_z", &["acc_centroid.z", "acc_rf.z"], f, 1e-3);
-        let lin = curves(&[], "fr_rotor_z", &["acc_centroid.z", "acc_rf.z"], &[f]);
+    for (input, f) in [4.0, 10.0, 20.0, 50.0]
+        .iter()
+        .map(|f| ("fr_rotor_z", *f))
+        .chain([10.0, 20.0, 50.0].iter().map(|f| ("fr_rotor_z_free", *f)))
+    {
+        let td = sine_dwell(input, &["acc_centroid.z", "acc_rf.z"], f, 1e-3);
+        let lin = curves(&[], input, &["acc_centroid.z", "acc_rf.z"], &[f]);
         println!(
-            "  {f:>5.1} Hz (rotor {:.2} g): centroid {:.2} (FRF {:.2}), right front {:.2} (FRF {:.2}); centroid reduction {:.1} %",
+            "  {input:<15} {f:>5.1} Hz (rotor {:.2} g): centroid {:.2} (FRF {:.2}), right front {:.2} (FRF {:.2}); centroid reduction {:.1} %",
             1e-3 * (std::f64::consts::TAU * f).powi(2) / 9.81,
             td[0],
             lin.db[0][0],

@@ -1,7 +1,8 @@
 //! Time-domain H1 estimates from simulated random excitation agree with the
 //! linear FRF within 1 dB wherever the coherence exceeds 0.95 over 1–100 Hz,
 //! for force, road-displacement and prescribed-motion (millimetre amplitude)
-//! inputs, on the quarter car and on a 16-DOF half-car rig.
+//! inputs (the body's other DOF held, or free), on the quarter car and on a
+//! 16-DOF half-car rig.
 
 mod common;
 use common::*;
@@ -50,6 +51,15 @@ fn half_car_rig_prescribed_rotor_motion() {
     check(
         "models/half_car_rig.toml",
         "rear_rotor_z",
+        &["body_front_acc.z", "body_rear_acc.z", "rear_stator_acc.z"],
+    );
+}
+
+#[test]
+fn half_car_rig_prescribed_rotor_motion_other_dofs_free() {
+    check(
+        "models/half_car_rig.toml",
+        "rear_rotor_z_free",
         &["body_front_acc.z", "body_rear_acc.z", "rear_stator_acc.z"],
     );
 }

@@ -242,15 +242,23 @@ fn rotor_transmissibility_matches_time_domain_h1() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let r =
-        emvib::linear::verify::verify_at(m, "rr_rotor_z", &outs, 1.0, 100.0, 8.0, 5, Some(1e-5))
+    // Both kinds of input: the rotor's other five DOF held, and free. With
+    // the rotor free, its tilt couples the lightly damped rim modes (roll
+    // 20.5 Hz, ζ = 0.024) into the body; there the integrator's first-order
+    // damping error is 1.07 dB at dt = 1e-4 s and 0.52 dB at 5e-5 s
+    // (measured; a road input shows the same at the 50 Hz rim modes: 1.89 and
+    // 0.99 dB), so the free case runs at 5e-5 s.
+    let fine = load("models/six_by_six.toml", &["scenario.dt=5e-5"]);
+    for (input, m) in [("rr_rotor_z", m.clone()), ("rr_rotor_z_free", fine)] {
+        let r = emvib::linear::verify::verify_at(m, input, &outs, 1.0, 100.0, 8.0, 5, Some(1e-5))
             .unwrap();
-    for (o, (d, f, n)) in r.outputs.iter().zip(&r.worst) {
-        println!(
-            "rr_rotor_z → {o}: largest |ΔdB| {d:.3} at {f:.2} Hz over {n} coherent frequencies"
-        );
-        assert!(*n > 200, "too few coherent frequencies ({n})");
-        assert!(*d < 1.0, "{o}: {d} dB at {f} Hz");
+        for (o, (d, f, n)) in r.outputs.iter().zip(&r.worst) {
+            println!(
+                "{input} → {o}: largest |ΔdB| {d:.3} at {f:.2} Hz over {n} coherent frequencies"
+            );
+            assert!(*n > 200, "too few coherent frequencies ({n})");
+            assert!(*d < 1.0, "{o}: {d} dB at {f} Hz");
+        }
     }
 }
 

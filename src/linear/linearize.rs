@@ -15,11 +15,14 @@
 //! an element that only reads it in `advance`); road height under a tyre
 //! (`B₀`, `B₁` from the tyre's dependence on road height and rate); prescribed
 //! motion `p` of a free body along a direction `e` (`B₀ = −Tᵀ K e`,
-//! `B₁ = −Tᵀ C e`, `B₂ = −Tᵀ M e`; the body's other five DOF are held). Outputs:
+//! `B₁ = −Tᵀ C e`, `B₂ = −Tᵀ M e`; the body's other five DOF are held, or,
+//! with `others = "free"`, kept in `T` under the extra constraint row
+//! `eᵀ q = 0`). Outputs:
 //! any sensor channel, differentiated the same way. Element internal states
 //! (relaxation, drive currents) are held at their current values.
 
 use crate::error::{Error, Result};
+use crate::math::DVec3;
 use crate::sensor::SensorSet;
 use crate::world::constraints::null_space;
 use crate::world::{InputKind, World};
@@ -189,12 +192,24 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
     w.restore_state(&saved);
 
     // Held DOFs (bodies with prescribed motion among the chosen inputs).
+    // A body prescribed along d with free other DOF keeps its coordinates,
+    // bound by one more constraint row: d · (its centre-of-mass displacement) = 0.
     let mut held = vec![false; n];
+    let mut along: Vec<(usize, DVec3)> = Vec::new();
     for &k in &in_idx {
-        if let InputKind::Prescribed { body, .. } = w.inputs[k].kind {
+        if let InputKind::Prescribed {
+            body,
+            direction,
+            free,
+        } = w.inputs[k].kind
+        {
             let off = w.body_dof(body).expect("prescribed body is free");
-            for h in &mut held[off..off + 6] {
-                *h = true;
+            if free {
+                along.push((off, direction));
+            } else {
+                for h in &mut held[off..off + 6] {
+                    *h = true;
+                }
             }
             for l in &w.loops {
                 if l.body1 == body || l.body2 == body {
@@ -210,9 +225,16 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
         }
     }
     let kept: Vec<usize> = (0..n).filter(|&i| !held[i]).collect();
-    let mut g_kept = DMatrix::zeros(g0.nrows(), kept.len());
+    let mut g_kept = DMatrix::zeros(g0.nrows() + along.len(), kept.len());
     for (c, &i) in kept.iter().enumerate() {
-        g_kept.set_column(c, &g0.column(i));
+        g_kept
+            .view_mut((0, c), (g0.nrows(), 1))
+            .copy_from(&g0.column(i));
+        for (r, &(off, d)) in along.iter().enumerate() {
+            if (off..off + 3).contains(&i) {
+                g_kept[(g0.nrows() + r, c)] = d[i - off];
+            }
+        }
     }
     let nb = null_space(&g_kept, kept.len());
     let r = nb.ncols();
@@ -336,7 +358,9 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
                     d2: zo.clone(),
                 }
             }
-            InputKind::Prescribed { body, direction } => {
+            InputKind::Prescribed {
+                body, direction, ..
+            } => {
                 let off = w.body_dof(body).expect("free body");
                 let mut e = DVector::zeros(n);
                 for a in 0..3 {

@@ -181,7 +181,10 @@ pub fn verify_at(
         }
         let mut q0 = &lm.t * &z0;
         let mut v0 = &lm.t * &zd0;
-        if let InputKind::Prescribed { body, direction } = kind {
+        if let InputKind::Prescribed {
+            body, direction, ..
+        } = kind
+        {
             let (p0, pd0) = sig(0.0);
             let off = w.body_dof(body).expect("prescribed body is free");
             for a in 0..3 {
@@ -198,7 +201,9 @@ pub fn verify_at(
         w.set_velocities(&vel);
     }
     let (mut prev_v, body_dir) = match kind {
-        InputKind::Prescribed { body, direction } => (
+        InputKind::Prescribed {
+            body, direction, ..
+        } => (
             w.body_states()[body].linvel.dot(direction),
             Some((body, direction)),
         ),

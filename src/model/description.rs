@@ -546,13 +546,33 @@ pub enum InputDesc {
     },
     /// Road height [m] added under a tyre element.
     Road { tyre: String },
-    /// Prescribed motion of a free body along a world direction (the body's
-    /// other five DOF are held); an acceleration input [m/s²].
-    PrescribedMotion { link: String, direction: [f64; 3] },
+    /// Prescribed motion of a free body's centre of mass along a world
+    /// direction; an acceleration input [m/s²]. `others`: what the body's
+    /// other five DOF do (`"held"`, the default: the body moves
+    /// kinematically; `"free"`: they move under the forces on the body, as a
+    /// motion on one DOF in ADAMS does).
+    PrescribedMotion {
+        link: String,
+        direction: [f64; 3],
+        #[serde(default)]
+        others: PrescribedOthers,
+    },
     /// A named value with no action of its own, read by elements (e.g. a
     /// hub motor's torque demand [N m]) and written by the `[driver]` or a
     /// scenario excitation.
     Signal {},
+}
+
+/// The other five DOF of a body with prescribed motion along one direction.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PrescribedOthers {
+    /// Held: the body moves kinematically (rapier kinematic body).
+    #[default]
+    Held,
+    /// Free: only the centre of mass along the direction is prescribed; the
+    /// reaction is a force along it through the centre of mass.
+    Free,
 }
 
 /// `[road]`: the profile under the tyres and how fast it passes.

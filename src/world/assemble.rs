@@ -20,8 +20,13 @@ pub enum InputKind {
     Force { element: usize },
     /// Road height added under a tyre's excitation slot.
     Road { slot: usize },
-    /// Prescribed motion of a free body along a world direction.
-    Prescribed { body: usize, direction: DVec3 },
+    /// Prescribed motion of a free body along a world direction; `free`:
+    /// the body's other five DOF are free (else held).
+    Prescribed {
+        body: usize,
+        direction: DVec3,
+        free: bool,
+    },
     /// A value read by elements (e.g. a hub motor's torque demand).
     Signal,
 }
@@ -771,7 +776,11 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     })?;
                 InputKind::Road { slot }
             }
-            InputDesc::PrescribedMotion { link, direction } => {
+            InputDesc::PrescribedMotion {
+                link,
+                direction,
+                others,
+            } => {
                 let lf = model.resolve_link(link, &what)?;
                 if model.bodies[lf.body].parent != BodyParent::Free {
                     return Err(Error::input(
@@ -784,6 +793,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 InputKind::Prescribed {
                     body: lf.body,
                     direction: dir(direction)?,
+                    free: *others == crate::model::description::PrescribedOthers::Free,
                 }
             }
             InputDesc::Signal {} => InputKind::Signal,
@@ -917,6 +927,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
         driver,
         loops,
         prescribed: Vec::new(),
+        prescribed_free: Vec::new(),
         t: 0.0,
         dt: s.dt,
         states: vec![BodyState::GROUND; nb],

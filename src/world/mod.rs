@@ -84,6 +84,10 @@ pub struct World {
     /// Longitudinal driver writing torque demands before each step (`[driver]`).
     pub driver: Option<driver::VehicleDriver>,
     pub loops: Vec<LoopInfo>,
+    /// Free bodies whose centre of mass is driven along a direction by a
+    /// prescribed-motion input with free other DOF: (input, body, direction,
+    /// base position of the centre of mass along it).
+    pub prescribed_free: Vec<(usize, usize, DVec3, f64)>,
     /// Free bodies currently driven kinematically by a prescribed-motion
     /// input: (input index, body, direction, base pose).
     pub prescribed: Vec<(usize, usize, DVec3, Pose)>,
@@ -263,6 +267,19 @@ impl World {
             self.forces = forces;
             return Err(self.force_failure(b));
         }
+        // Bodies prescribed along d with free other DOF: the constraint
+        // reaction cancels the force along d, and the velocity along d is
+        // the one that lands the centre of mass on base + d·p(t + dt) at the
+        // end of the step (symplectic Euler moves it by dt·v_new).
+        for &(k, b, d, base) in &self.prescribed_free {
+            let along = d * forces.f[b].dot(d);
+            forces.f[b] -= along;
+            let s = &self.states[b];
+            // Body frames sit at the centres of mass.
+            let now = s.pose.translation.dot(d);
+            let v = s.linvel + d * ((base + self.input_values[k] - now) / dt - s.linvel.dot(d));
+            self.phys.bodies[self.handles[b]].set_linvel(v, true);
+        }
         self.apply_forces(&forces);
         self.forces = forces;
         // Prescribed bodies move to base + d·p(t + dt), p = the input's value.
@@ -350,17 +367,29 @@ impl World {
         Ok(())
     }
 
-    /// Drives the free body of prescribed-motion input `k` kinematically from
-    /// now on: its position becomes `base + d·u` with `u` the input's value
-    /// (set it to the displacement at the end of each step), its velocity
-    /// follows from the positions. For time-domain checks of FRFs.
+    /// Drives the free body of prescribed-motion input `k` from now on: its
+    /// position becomes `base + d·u` with `u` the input's value (set it to
+    /// the displacement at the end of each step), its velocity follows from
+    /// the positions. With held other DOF the body is kinematic; with free
+    /// ones only its centre of mass along `d` is driven (see `step`). For
+    /// time-domain checks of FRFs.
     pub fn activate_prescribed(&mut self, k: usize) -> Result<()> {
-        let InputKind::Prescribed { body, direction } = self.inputs[k].kind else {
+        let InputKind::Prescribed {
+            body,
+            direction,
+            free,
+        } = self.inputs[k].kind
+        else {
             return Err(Error::input(
                 &self.model.path,
                 format!("input '{}' is not a prescribed motion", self.inputs[k].name),
             ));
         };
+        if free {
+            let base = self.states[body].pose.translation.dot(direction);
+            self.prescribed_free.push((k, body, direction, base));
+            return Ok(());
+        }
         let h = self.handles[body];
         let base = *self.phys.bodies[h].position();
         self.phys.bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
