@@ -64,6 +64,18 @@ fn curves_of(model: &str, sets: &[String], input: &str, outputs: &[&str], freqs:
     }
 }
 
+/// The five-point FRFs of one rotor input, plotted as `figFIG_INPUT.svg`.
+fn input_figure(out: &Path, freqs: &[f64], fig: u32, input: &str, title: &str) -> Curves {
+    let c = curves(&[], input, &POINTS, freqs);
+    let s: Vec<(String, &[f64], &[f64])> = POINTS
+        .iter()
+        .enumerate()
+        .map(|(o, p)| (p.to_string(), &c.freqs[..], &c.db[o][..]))
+        .collect();
+    plot(&out.join(format!("fig{fig}_{input}.svg")), title, &s);
+    c
+}
+
 fn plot(path: &Path, title: &str, series: &[(String, &[f64], &[f64])]) {
     let mut lp = LinePlot::new(title, "Frequency [Hz]", "Transmissibility [dB]").log_x();
     for (name, f, d) in series {
@@ -190,16 +202,12 @@ fn main() {
         (17, "mr_rotor_z", "right middle"),
         (18, "fr_rotor_z", "right front"),
     ] {
-        let c = curves(&[], input, &POINTS, &freqs);
-        let s: Vec<(String, &[f64], &[f64])> = POINTS
-            .iter()
-            .enumerate()
-            .map(|(o, p)| (p.to_string(), &c.freqs[..], &c.db[o][..]))
-            .collect();
-        plot(
-            &out.join(format!("fig{fig}_{input}.svg")),
+        let c = input_figure(
+            &out,
+            &freqs,
+            fig,
+            input,
             &format!("Fig. {fig}: input at the {label} rotor, 85 N/mm"),
-            &s,
         );
         for (o, p) in POINTS.iter().enumerate() {
             for (f, d) in c.freqs.iter().zip(&c.db[o]) {
@@ -328,16 +336,12 @@ fn main() {
         (17, "mr_rotor_z_free", "right middle"),
         (18, "fr_rotor_z_free", "right front"),
     ] {
-        let c = curves(&[], input, &POINTS, &freqs);
-        let s: Vec<(String, &[f64], &[f64])> = POINTS
-            .iter()
-            .enumerate()
-            .map(|(o, p)| (p.to_string(), &c.freqs[..], &c.db[o][..]))
-            .collect();
-        plot(
-            &out.join(format!("fig{fig}_{input}.svg")),
+        let c = input_figure(
+            &out,
+            &freqs,
+            fig,
+            input,
             &format!("Fig. {fig}: input at the {label} rotor (other DOF free), 85 N/mm"),
-            &s,
         );
         for (o, p) in POINTS.iter().enumerate() {
             let (pk, fpk) = band_max(&c, o, 1.0, 10.0);
