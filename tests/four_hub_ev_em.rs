@@ -18,7 +18,6 @@
 mod common;
 use common::*;
 use emvib::sensor::SensorSet;
-use std::f64::consts::TAU;
 use std::sync::Arc;
 
 const SETTLE_S: f64 = 0.15;
@@ -72,23 +71,12 @@ fn run(sets: &[&str]) -> Run {
     r
 }
 
-/// One-sided amplitude spectrum with a Hann window: bin width, amplitudes.
+/// One-sided amplitude spectrum with a Hann window (one segment, mean
+/// removed): bin width, amplitudes.
 fn spectrum(x: &[f64], rate: f64) -> (f64, Vec<f64>) {
-    let n = x.len();
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let w: Vec<f64> = (0..n)
-        .map(|k| 0.5 - 0.5 * (TAU * k as f64 / n as f64).cos())
-        .collect();
-    let sw: f64 = w.iter().sum();
-    let mut planner = realfft::RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(n);
-    let mut inp: Vec<f64> = x.iter().zip(&w).map(|(v, w)| (v - mean) * w).collect();
-    let mut out = fft.make_output_vec();
-    fft.process(&mut inp, &mut out).unwrap();
-    (
-        rate / n as f64,
-        out.iter().map(|c| 2.0 * c.norm() / sw).collect(),
-    )
+    use emvib::signal::psd::{WelchConfig, amplitude_spectrum};
+    let a = amplitude_spectrum(x, rate, &WelchConfig::hann(x.len())).unwrap();
+    (rate / x.len() as f64, a.amplitude)
 }
 
 /// Amplitude of a line: the largest bin within ±1.5 bins of `f`.

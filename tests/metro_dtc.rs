@@ -4,39 +4,18 @@ mod metro_common;
 
 use metro_common::*;
 
-/// Hann-windowed one-sided amplitude spectrum (4|X_k|/N) of `x` minus its mean.
+/// Hann-windowed one-sided amplitude spectrum of `x` minus its mean (one
+/// segment over the whole record, the signal toolkit's).
 fn amplitude_spectrum(x: &[f64]) -> Vec<f64> {
-    use rustfft::{FftPlanner, num_complex::Complex64};
-    let n = x.len();
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let mut buf: Vec<Complex64> = x
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / n as f64).cos();
-            Complex64::new((v - mean) * w, 0.0)
-        })
-        .collect();
-    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-    buf.iter()
-        .take(n / 2)
-        .map(|c| 4.0 * c.norm() / n as f64)
-        .collect()
+    use emvib::signal::psd::{WelchConfig, amplitude_spectrum};
+    amplitude_spectrum(x, 1.0, &WelchConfig::hann(x.len()))
+        .unwrap()
+        .amplitude
 }
 
 /// (peak within ±2 bins of h f1, median over [h − ½, h + ½] f1 without ±4 bins).
 fn order(amp: &[f64], df: f64, f1: f64, h: f64) -> (f64, f64) {
-    let fb = h * f1 / df;
-    let b = fb.round() as usize;
-    let peak = (b - 2..=b + 2).map(|j| amp[j]).fold(0.0, f64::max);
-    let lo = (fb - 0.5 * f1 / df).ceil() as usize;
-    let hi = (fb + 0.5 * f1 / df).floor() as usize;
-    let mut bg: Vec<f64> = (lo..=hi)
-        .filter(|&j| j.abs_diff(b) > 4)
-        .map(|j| amp[j])
-        .collect();
-    bg.sort_by(f64::total_cmp);
-    (peak, bg[bg.len() / 2])
+    emvib::signal::psd::line_and_background(amp, df, h * f1, f1).unwrap()
 }
 
 #[test]

@@ -1071,7 +1071,6 @@ pub fn benchmark_dtc_one_second_2360rpm() -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rustfft::FftPlanner;
 
     fn rpm(n: f64) -> f64 {
         n * PI / 30.0
@@ -1259,41 +1258,20 @@ mod tests {
         assert!(r.flux_ref < 2.75);
     }
 
-    /// Hann-windowed one-sided amplitude spectrum (4|X_k|/N) of `x` minus its mean.
+    /// Hann-windowed one-sided amplitude spectrum (4|X_k|/N) of `x` minus
+    /// its mean: the signal toolkit's, one segment over the whole record.
     fn amplitude_spectrum(x: &[f64]) -> Vec<f64> {
-        let n = x.len();
-        let mean = x.iter().sum::<f64>() / n as f64;
-        let mut buf: Vec<C> = x
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| {
-                let w = 0.5 - 0.5 * (2.0 * PI * i as f64 / n as f64).cos();
-                C::new((v - mean) * w, 0.0)
-            })
-            .collect();
-        FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-        buf.iter()
-            .take(n / 2)
-            .map(|c| 4.0 * c.norm() / n as f64)
-            .collect()
+        use crate::signal::psd::{WelchConfig, amplitude_spectrum};
+        amplitude_spectrum(x, 1.0, &WelchConfig::hann(x.len()))
+            .expect("valid record")
+            .amplitude
     }
 
-    /// Detection criterion for electrical order `h` at stator frequency `f1`:
-    /// peak = largest amplitude within ±2 bins of `h f1` (Hann main lobe);
-    /// background = median amplitude over `[h − ½, h + ½] f1` without the ±4
-    /// bins around `h f1`. Returns (peak, background).
+    /// Detection criterion for electrical order `h` at stator frequency `f1`
+    /// ([`crate::signal::psd::line_and_background`] with the order spacing
+    /// f1): returns (peak, background).
     fn order_line(amp: &[f64], df: f64, f1: f64, h: f64) -> (f64, f64) {
-        let fb = h * f1 / df;
-        let b = fb.round() as usize;
-        let peak = (b - 2..=b + 2).map(|j| amp[j]).fold(0.0, f64::max);
-        let lo = (fb - 0.5 * f1 / df).ceil() as usize;
-        let hi = (fb + 0.5 * f1 / df).floor() as usize;
-        let mut bg: Vec<f64> = (lo..=hi)
-            .filter(|&j| j.abs_diff(b) > 4)
-            .map(|j| amp[j])
-            .collect();
-        bg.sort_by(f64::total_cmp);
-        (peak, bg[bg.len() / 2])
+        crate::signal::psd::line_and_background(amp, df, h * f1, f1).expect("order in band")
     }
 
     #[test]

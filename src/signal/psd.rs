@@ -492,6 +492,33 @@ pub fn amplitude_spectrum(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Ampli
     })
 }
 
+/// A spectral line and the background around it, from a one-sided amplitude
+/// spectrum `amp` with bin width `df` [Hz]: (peak, background) with peak the
+/// largest amplitude within ±2 bins of `f` (the Hann main lobe) and
+/// background the median amplitude over `[f − spacing/2, f + spacing/2]`
+/// without the ±4 bins around `f` (`spacing`: the distance to the next
+/// candidate line, e.g. the fundamental of an order series). `None` when the
+/// band leaves the spectrum or holds no background bin.
+pub fn line_and_background(amp: &[f64], df: f64, f: f64, spacing: f64) -> Option<(f64, f64)> {
+    let fb = f / df;
+    let b = fb.round() as i64;
+    let lo = (fb - 0.5 * spacing / df).ceil() as i64;
+    let hi = (fb + 0.5 * spacing / df).floor() as i64;
+    if b < 2 || lo < 0 || (hi.max(b + 2) as usize) >= amp.len() {
+        return None;
+    }
+    let peak = (b - 2..=b + 2).map(|j| amp[j as usize]).fold(0.0, f64::max);
+    let mut bg: Vec<f64> = (lo..=hi)
+        .filter(|&j| j.abs_diff(b) > 4)
+        .map(|j| amp[j as usize])
+        .collect();
+    if bg.is_empty() {
+        return None;
+    }
+    bg.sort_by(f64::total_cmp);
+    Some((peak, bg[bg.len() / 2]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -688,6 +715,25 @@ mod tests {
         for (c, g) in cp.density.iter().zip(&p.density) {
             assert!((c.re - g).abs() < 1e-12 * g.max(1e-12) && c.im.abs() < 1e-12 * g.max(1e-12));
         }
+    }
+
+    #[test]
+    fn line_and_background_finds_a_line_in_noise() {
+        let (fs, n) = (1000.0, 4096);
+        let x: Vec<f64> = white_noise(n, 0.1, 3)
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + 2.0 * (2.0 * PI * 125.0 * i as f64 / fs).sin())
+            .collect();
+        let a = amplitude_spectrum(&x, fs, &WelchConfig::hann(n)).unwrap();
+        let df = fs / n as f64;
+        let (pk, bg) = line_and_background(&a.amplitude, df, 125.0, 50.0).unwrap();
+        assert!((pk - 2.0).abs() < 0.1, "{pk}");
+        assert!(bg < 0.05 * pk, "{bg}");
+        let (pk2, bg2) = line_and_background(&a.amplitude, df, 300.0, 50.0).unwrap();
+        assert!(pk2 < 5.0 * bg2, "no line at 300 Hz: {pk2} vs {bg2}");
+        assert!(line_and_background(&a.amplitude, df, 499.0, 50.0).is_none());
+        assert!(line_and_background(&a.amplitude, df, 0.1, 50.0).is_none());
     }
 
     #[test]
