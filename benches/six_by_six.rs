@@ -49,7 +49,7 @@ fn main() {
         let m = Arc::new(emvib::model::load(Path::new(file), &sets).unwrap());
         let c0 = cpu_s();
         let t0 = Instant::now();
-        let r = emvib::ride::ride(m, &channels, 0.0, true).unwrap();
+        let r = emvib::sim::ride::ride(m, &channels, 0.0, true).unwrap();
         let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
         let rms: Vec<f64> = r.channels.iter().map(|c| c.rms).collect();
         let dev = reference.as_ref().map(|r0| {

@@ -20,9 +20,9 @@
 //!
 //! `cargo run --release --example four_hub_ev_coupled_bench [-- MODEL.toml] [--set KEY=VALUE ...]`
 
-use emvib::drive::airgap::{AirgapModel, MachineGeometry, benchmark_closed_form_vs_quadrature};
-use emvib::drive::pmsm::benchmark_600rpm;
-use emvib::drive::switching::IntegratorKind;
+use emvib::machines::airgap::{AirgapModel, MachineGeometry, benchmark_closed_form_vs_quadrature};
+use emvib::machines::pmsm::benchmark_600rpm;
+use emvib::machines::switching::IntegratorKind;
 use emvib::sim::{RunOptions, run};
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -683,7 +683,7 @@ notes = "{notes}"
     // Railway laws.
     let kmesh = format!(
         "{:.6e}",
-        emvib::rail::GearMeshSpec::metro_default().mean_mesh_stiffness_n_per_m
+        emvib::drivetrain::GearMeshSpec::metro_default().mean_mesh_stiffness_n_per_m
     );
     let _ = write!(
         t,
@@ -743,7 +743,7 @@ wavelength_max_m = 120.0
 components = 1000
 
 # Traction gear: 16/101 teeth (ratio 6.3125 ~ 6.31 of Appendix I), module
-# 6 mm, 20 deg, helix 15 deg, face 70 mm (crate::rail::gear_mesh: mean mesh
+# 6 mm, 20 deg, helix 15 deg, face 70 mm (crate::drivetrain::gear_mesh: mean mesh
 # stiffness by ISO 6336-1, double/single pair ratio 1.75, 3 um transmission
 # error, efficiency 0.98 of Appendix I). Inertias for the mesh damping: the
 # bodies carrying the mesh, i.e. the pinion body (pinion + shaft + coupling
@@ -1253,7 +1253,8 @@ seed = 1
 
 fn main() {
     let mut p = params();
-    let gm = emvib::rail::GearMesh::new(&emvib::rail::GearMeshSpec::metro_default()).unwrap();
+    let gm = emvib::drivetrain::GearMesh::new(&emvib::drivetrain::GearMeshSpec::metro_default())
+        .unwrap();
     p.gear_centre_distance = gm.geometry().centre_distance;
     let hertz = HertzContact::new(&HertzSpec {
         contact_angle_rad: p.contact_angle,

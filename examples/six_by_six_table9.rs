@@ -80,7 +80,7 @@ fn main() {
             )
             .expect("model loads"),
         );
-        let r = emvib::ride::ride(m, &channels, 0.0, true).expect("run");
+        let r = emvib::sim::ride::ride(m, &channels, 0.0, true).expect("run");
         for (k, pos) in ["Centroid", "RR", "RF", "LR", "LF"].iter().enumerate() {
             let p = PAPER
                 .iter()

@@ -41,21 +41,18 @@
 
 pub mod analysis;
 pub mod cli;
-pub mod cli_frf;
-pub mod cli_tyre;
-pub mod drive;
+pub mod drivetrain;
 pub mod error;
-pub mod excitation;
 pub mod force;
 pub mod linear;
+pub mod machines;
 pub mod math;
 pub mod model;
+pub mod operation;
 pub mod rail;
-pub mod railway;
 pub mod record;
-pub mod ride;
+pub mod road;
 pub mod sensor;
 pub mod signal;
 pub mod sim;
-pub mod tyre;
 pub mod world;

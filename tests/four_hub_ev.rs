@@ -370,7 +370,7 @@ fn body_acc_run(seed: u64, speed_kmh: f64, duration: f64) -> Vec<f64> {
     let mut desc = m.desc.clone();
     let v = speed_kmh / 3.6;
     desc.driver.as_mut().unwrap().profile =
-        emvib::excitation::profile::SpeedProfileSpec::Constant { speed_kmh };
+        emvib::operation::profile::SpeedProfileSpec::Constant { speed_kmh };
     let mut init = emvib::model::description::InitialDesc {
         joint_positions: Default::default(),
         joint_velocities: Default::default(),
@@ -472,8 +472,8 @@ fn tyre_rig_command_prints_the_magic_formula_curves() {
     ]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let t = emvib::tyre::Tir::read(std::path::Path::new(tir)).unwrap();
-    let mf = emvib::tyre::Mf52Longitudinal::from_tir(&t).unwrap();
+    let t = emvib::road::tyre::Tir::read(std::path::Path::new(tir)).unwrap();
+    let mf = emvib::road::tyre::Mf52Longitudinal::from_tir(&t).unwrap();
     let fx = v["curves"][0]["fx_n"].as_array().unwrap();
     for (i, k) in [-0.2, -0.1, 0.0, 0.1, 0.2].iter().enumerate() {
         assert!((fx[i].as_f64().unwrap() - mf.fx(*k, 3300.0)).abs() < 1e-9);

@@ -1,6 +1,6 @@
 //! Coupled four-hub EV at constant speed on the class B road: the air-gap
 //! UMF puts its strongest lines, f_s ± 3 f_c (the 0-order rule of
-//! `emvib::drive::em_orders`), into the stator's vertical acceleration at
+//! `emvib::machines::em_orders`), into the stator's vertical acceleration at
 //! least 20 dB above the same run with `drive.umf=false` (road excitation
 //! only, the paper's comparison).
 //!

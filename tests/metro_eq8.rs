@@ -118,11 +118,11 @@ struct Derived {
 }
 
 fn derive(k2: f64, c2: f64) -> (Derived, f64, f64) {
-    let gm = emvib::rail::GearMesh::new(&emvib::rail::GearMeshSpec {
+    let gm = emvib::drivetrain::GearMesh::new(&emvib::drivetrain::GearMeshSpec {
         double_to_single_stiffness_ratio: 1.0,
         transmission_error_um: vec![],
         transmission_error_phase_deg: vec![],
-        ..emvib::rail::GearMeshSpec::metro_default()
+        ..emvib::drivetrain::GearMeshSpec::metro_default()
     })
     .unwrap();
     let g = gm.geometry();

@@ -309,7 +309,7 @@ fn road_statistics_are_deterministic_and_grow_with_speed_and_class() {
     ];
     let chans: Vec<String> = pts.iter().map(|s| s.to_string()).collect();
     let run = |model: &str, sets: &[&str]| {
-        emvib::ride::ride(load(model, sets), &chans, 0.0, true).unwrap()
+        emvib::sim::ride::ride(load(model, sets), &chans, 0.0, true).unwrap()
     };
     let a = run(
         "models/six_by_six_road_c30.toml",

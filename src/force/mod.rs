@@ -10,22 +10,10 @@
 //! Forces are world-frame vectors applied at a body's centre of mass with a
 //! torque about it; [`Forces::add_at_point`] converts a force at a point.
 
-pub mod air_resistance;
-pub mod bearing;
 pub mod bushing;
-pub mod gear_mesh;
-pub mod hub_motor;
-pub mod hub_umf;
 pub mod input_force;
 pub mod joint_spring;
-pub mod magic_formula;
-pub mod point_tyre;
-pub mod running_resistance;
-pub mod shaft_coupling;
 pub mod spring_damper;
-pub mod three_axis_tyre;
-pub mod traction_drive;
-pub mod wheel_rail;
 
 use crate::math::*;
 

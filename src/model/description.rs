@@ -29,9 +29,9 @@ pub struct Description {
     /// Road under the tyres (default: flat road at z = 0, standing vehicle).
     #[serde(default)]
     pub road: Option<RoadDesc>,
-    /// Railway laws shared by rail elements (see [`crate::railway`]; default: none).
+    /// Railway laws shared by rail elements (see [`crate::rail::vehicle`]; default: none).
     #[serde(default)]
-    pub railway: Option<crate::railway::RailwayDesc>,
+    pub railway: Option<crate::rail::vehicle::RailwayDesc>,
     /// Spectra and spectrograms computed after a run (see [`crate::analysis`]; default: none).
     #[serde(default)]
     pub analysis: Option<crate::analysis::AnalysisDesc>,
@@ -44,9 +44,9 @@ pub struct Description {
     #[serde(default)]
     pub driver: Option<DriverDesc>,
     /// Drive shared by every `hub_motor` without a `drive` of its own
-    /// ([`crate::drive::hub_pmsm::SharedDriveDesc`]; default: none).
+    /// ([`crate::machines::hub_pmsm::SharedDriveDesc`]; default: none).
     #[serde(default)]
-    pub drive: Option<crate::drive::hub_pmsm::SharedDriveDesc>,
+    pub drive: Option<crate::machines::hub_pmsm::SharedDriveDesc>,
     /// Time–frequency maps of recorded channels written after a run
     /// ([`crate::record::spectrogram::SpectrogramDesc`]; default: none).
     #[serde(default)]
@@ -60,16 +60,16 @@ pub struct Description {
 }
 
 /// `[driver]`: target speed profile + PI speed controller with feed-forward
-/// ([`crate::excitation::profile`]); see [`crate::world::driver`].
+/// ([`crate::operation::profile`]); see [`crate::road::driver`].
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriverDesc {
     /// Link whose forward (world x) velocity is the measured vehicle speed.
     pub speed_link: String,
     /// Target speed profile (`launch`, `constant`, `sequence`).
-    pub profile: crate::excitation::profile::SpeedProfileSpec,
+    pub profile: crate::operation::profile::SpeedProfileSpec,
     /// PI gains and force limits.
-    pub controller: crate::excitation::profile::SpeedControllerSpec,
+    pub controller: crate::operation::profile::SpeedControllerSpec,
     /// Translational mass of the feed-forward `m a*` [kg] (vehicle mass plus
     /// the rotating inertia as Σ I/r²).
     pub mass_kg: f64,
@@ -191,7 +191,7 @@ pub enum ElementDesc {
     /// Three-direction linear tyre from the rim to the road: vertical at the
     /// lowest point of the wheel from the road height of its slot (lift-off
     /// optional), longitudinal and lateral from the rim's URDF-pose contact
-    /// point to a ground anchor (see [`crate::force::three_axis_tyre`]).
+    /// point to a ground anchor (see [`crate::road::three_axis_tyre`]).
     ThreeAxisTyre {
         rim: String,
         /// Wheel centre in the rim link frame [m].
@@ -221,7 +221,7 @@ pub enum ElementDesc {
     },
     /// Magic Formula 5.2 tyre (pure longitudinal slip, transient slip) with a
     /// vertical spring-damper and lift-off, on a wheel (rotor) body; see
-    /// [`crate::force::magic_formula`].
+    /// [`crate::road::magic_formula`].
     MagicFormula {
         wheel: String,
         /// Wheel centre in the wheel link frame [m].
@@ -244,12 +244,12 @@ pub enum ElementDesc {
         #[serde(default)]
         vertical_damping: Option<f64>,
         /// Low-speed terms of the transient slip (`v_low`, `k_vlow0`, `v_rest`).
-        low_speed: crate::tyre::LowSpeed,
+        low_speed: crate::road::tyre::LowSpeed,
         #[serde(default)]
         group: Option<String>,
     },
     /// Rotor bearing: radial, axial and tilt spring-dampers between a stator
-    /// and a rotor, spin free; see [`crate::force::bearing`].
+    /// and a rotor, spin free; see [`crate::machines::bearing`].
     Bearing {
         stator: String,
         rotor: String,
@@ -270,7 +270,7 @@ pub enum ElementDesc {
         group: Option<String>,
     },
     /// Hub motor: drive torque on the rotor about the axis, reaction on the
-    /// stator; see [`crate::force::hub_motor`].
+    /// stator; see [`crate::machines::hub_motor`].
     HubMotor {
         stator: String,
         rotor: String,
@@ -281,17 +281,17 @@ pub enum ElementDesc {
         /// The drive (`type = "ideal_lag"`, `"pmsm"`); default: the shared
         /// `[drive]` table.
         #[serde(default)]
-        drive: Option<crate::drive::hub::HubDriveSpec>,
+        drive: Option<crate::machines::hub::HubDriveSpec>,
         /// Unbalanced magnetic force of the air gap
-        /// ([`crate::force::hub_umf::UmfSpec`]; needs a PMSM `drive`);
+        /// ([`crate::machines::hub_umf::UmfSpec`]; needs a PMSM `drive`);
         /// default: none (with the shared `[drive]`: its `umf`/`airgap`).
         #[serde(default)]
-        umf: Option<crate::force::hub_umf::UmfSpec>,
+        umf: Option<crate::machines::hub_umf::UmfSpec>,
         #[serde(default)]
         group: Option<String>,
     },
     /// Air (and optional rolling) resistance on a link; see
-    /// [`crate::force::air_resistance`].
+    /// [`crate::road::air_resistance`].
     AirResistance {
         link: String,
         /// Point of action in the link frame [m].
@@ -310,16 +310,16 @@ pub enum ElementDesc {
         #[serde(default)]
         group: Option<String>,
     },
-    /// One wheel on its rail (see [`crate::force::wheel_rail`]).
-    WheelRail(crate::railway::WheelRailDesc),
-    /// Pinion–gear mesh (see [`crate::force::gear_mesh`]).
-    GearMesh(crate::railway::GearMeshDesc),
-    /// Torsional coupling between two shafts (see [`crate::force::shaft_coupling`]).
-    ShaftCoupling(crate::railway::ShaftCouplingDesc),
-    /// Inverter with DTC and its motors (see [`crate::force::traction_drive`]).
-    TractionDrive(crate::railway::TractionDriveDesc),
-    /// Running resistance on the car body (see [`crate::force::running_resistance`]).
-    RunningResistance(crate::railway::RunningResistanceDesc),
+    /// One wheel on its rail (see [`crate::rail::wheel_rail`]).
+    WheelRail(crate::rail::vehicle::WheelRailDesc),
+    /// Pinion–gear mesh (see [`crate::drivetrain::gear_mesh_element`]).
+    GearMesh(crate::rail::vehicle::GearMeshDesc),
+    /// Torsional coupling between two shafts (see [`crate::drivetrain::shaft_coupling`]).
+    ShaftCoupling(crate::rail::vehicle::ShaftCouplingDesc),
+    /// Inverter with DTC and its motors (see [`crate::machines::traction_drive`]).
+    TractionDrive(crate::rail::vehicle::TractionDriveDesc),
+    /// Running resistance on the car body (see [`crate::rail::running_resistance`]).
+    RunningResistance(crate::rail::vehicle::RunningResistanceDesc),
 }
 
 impl ElementDesc {
@@ -579,8 +579,8 @@ pub enum PrescribedOthers {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoadDesc {
-    /// Road profile (see [`crate::excitation::road::RoadSpec`]).
-    pub profile: crate::excitation::road::RoadSpec,
+    /// Road profile (see [`crate::road::profile::RoadSpec`]).
+    pub profile: crate::road::profile::RoadSpec,
     /// Constant speed at which the road passes under a vehicle that does not
     /// travel (a rolling-road rig) [km/h]; give this or `vehicle_link`.
     #[serde(default)]

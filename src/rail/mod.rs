@@ -23,22 +23,25 @@
 //!
 //! Files: [`profile`] (geometry, Klingel), [`hertz`] (normal contact),
 //! [`kalker`] (creep coefficients), [`contact`] (creep force law),
-//! [`track`] (irregularity), [`gear_mesh`] (traction gear),
-//! [`resistance`] (running resistance).
+//! [`track`] (irregularity), [`resistance`] (running resistance); the rail
+//! force elements [`wheel_rail`] and [`running_resistance`]; the railway
+//! vehicle's description section, assembly and rolling start ([`vehicle`]).
+//! The traction gear mesh is a drivetrain law ([`crate::drivetrain`]).
 
 pub mod contact;
-pub mod gear_mesh;
 pub mod hertz;
 pub mod kalker;
 pub mod profile;
 pub mod resistance;
+pub mod running_resistance;
 pub mod track;
+pub mod vehicle;
+pub mod wheel_rail;
 
 pub use contact::{
     ContactForces, ContactFrame, ContactKinematics, ContactSpec, Creepages, Saturation,
     WheelRailContact,
 };
-pub use gear_mesh::{GearMesh, GearMeshSpec, MeshForce, MeshLayout, MeshState, MeshWrench3d};
 pub use hertz::{HertzContact, HertzSpec};
 pub use kalker::KalkerCoefficients;
 pub use profile::{WheelRailProfile, WheelRailProfileSpec, klingel_wavelength};

@@ -6,12 +6,12 @@ use crate::force::BodyPoint;
 use crate::force::bushing::Bushing;
 use crate::force::input_force::InputForce;
 use crate::force::joint_spring::{JointAxisKind, JointSpring};
-use crate::force::point_tyre::PointTyre;
 use crate::force::spring_damper::SpringDamper;
-use crate::force::three_axis_tyre::ThreeAxisTyre;
 use crate::model::BodyParent;
 use crate::model::description::{ElementDesc, InputDesc, LoopKind};
 use crate::model::urdf::JointKind;
+use crate::road::point_tyre::PointTyre;
+use crate::road::three_axis_tyre::ThreeAxisTyre;
 
 /// What a named input drives.
 #[derive(Clone, Debug)]
@@ -53,7 +53,7 @@ pub struct LoopInfo {
 
 /// Road state: fills tyre excitation slots (one wheel site per tyre, in slot order).
 pub struct RoadState {
-    pub road: Option<crate::excitation::road::Road>,
+    pub road: Option<crate::road::profile::Road>,
     /// Constant passing speed [m/s] (rolling road), if given.
     pub speed: Option<f64>,
     /// Body whose x velocity advances the road, if given.
@@ -330,7 +330,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     let mut n_slots = 0;
     let mut tyre_slots: Vec<(String, usize)> = Vec::new();
     let urdf_pose_views = UrdfPose::new(&model);
-    let mut rail = crate::railway::RailBuild::new();
+    let mut rail = crate::rail::vehicle::RailBuild::new();
     for (name, e) in &d.elements {
         let what = format!("elements.{name}");
         let finite = |v: f64, key: &str, nonneg: bool| -> Result<()> {
@@ -604,7 +604,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     ));
                 }
                 let p0 =
-                    crate::force::three_axis_tyre::lowest_point(tp(&x0, centre_b), a_w, *radius);
+                    crate::road::three_axis_tyre::lowest_point(tp(&x0, centre_b), a_w, *radius);
                 let slot = n_slots;
                 n_slots += 1;
                 tyre_slots.push((name.clone(), slot));
@@ -648,7 +648,9 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             | ElementDesc::ShaftCoupling(_)
             | ElementDesc::TractionDrive(_)
             | ElementDesc::RunningResistance(_)) => {
-                elements.push(crate::railway::build_element(&model, name, e, &mut rail)?);
+                elements.push(crate::rail::vehicle::build_element(
+                    &model, name, e, &mut rail,
+                )?);
             }
         }
     }
@@ -812,13 +814,13 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             vehicle_body: None,
         },
         Some(rd) => {
-            let mut sites: Vec<crate::excitation::road::WheelSite> = Vec::new();
+            let mut sites: Vec<crate::road::profile::WheelSite> = Vec::new();
             for e in &elements {
                 if let Some(slot) = e.excitation_slot() {
                     let b = e.bodies()[0];
                     let p = model.bodies[b].x_world_body0.translation;
                     debug_assert_eq!(slot, sites.len());
-                    sites.push(crate::excitation::road::WheelSite {
+                    sites.push(crate::road::profile::WheelSite {
                         name: e.name().to_string(),
                         x_m: p.x,
                         y_m: p.y,
@@ -833,7 +835,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 s.x_m -= x_front;
             }
             let dir = model.path.parent().unwrap_or(std::path::Path::new("."));
-            let r = crate::excitation::road::Road::new(&rd.profile, &sites, dir)
+            let r = crate::road::profile::Road::new(&rd.profile, &sites, dir)
                 .map_err(|e| Error::input(&model.path, format!("[road]: {e}")))?;
             let (speed, vehicle_body) = match (rd.speed_kmh, &rd.vehicle_link) {
                 (Some(v), None) => {

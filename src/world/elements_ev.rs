@@ -2,17 +2,17 @@
 //! bearing, hub motor, air resistance) and of the `[driver]`: description →
 //! validated element instances.
 
-use super::driver::VehicleDriver;
 use super::*;
-use crate::excitation::profile::{SpeedController, SpeedProfile};
-use crate::excitation::resistance::{RoadLoad, RoadLoadSpec};
 use crate::force::BodyPoint;
-use crate::force::air_resistance::AirResistance;
-use crate::force::bearing::Bearing;
-use crate::force::hub_motor::HubMotor;
-use crate::force::magic_formula::MagicFormulaTyre;
+use crate::machines::bearing::Bearing;
+use crate::machines::hub_motor::HubMotor;
 use crate::model::description::{DriverDesc, ElementDesc, InputDesc};
-use crate::tyre::{Mf52Longitudinal, RelaxationLength, Tir, TransientSlip};
+use crate::operation::profile::{SpeedController, SpeedProfile};
+use crate::operation::resistance::{RoadLoad, RoadLoadSpec};
+use crate::road::air_resistance::AirResistance;
+use crate::road::driver::VehicleDriver;
+use crate::road::magic_formula::MagicFormulaTyre;
+use crate::road::tyre::{Mf52Longitudinal, RelaxationLength, Tir, TransientSlip};
 
 fn bad(model: &Model, what: &str, msg: impl std::fmt::Display) -> Error {
     Error::input(&model.path, format!("{what}: {msg}"))
@@ -268,7 +268,7 @@ pub(super) fn build_hub_motor(model: &Model, name: &str, e: &ElementDesc) -> Res
             ));
         }
     };
-    let built = crate::drive::hub::build(&spec)
+    let built = crate::machines::hub::build(&spec)
         .map_err(|err| bad(model, &what, format!("drive: {err}")))?;
     let axis_s = ls.x_body_link.rotation * a;
     let umf = match umf_spec {
@@ -292,13 +292,13 @@ pub(super) fn build_hub_motor(model: &Model, name: &str, e: &ElementDesc) -> Res
 fn build_umf(
     model: &Model,
     what: &str,
-    drive: &crate::drive::hub::HubDriveSpec,
-    u: &crate::force::hub_umf::UmfSpec,
+    drive: &crate::machines::hub::HubDriveSpec,
+    u: &crate::machines::hub_umf::UmfSpec,
     ls: crate::model::LinkFrame,
     lr: crate::model::LinkFrame,
     axis_s: DVec3,
-) -> Result<crate::force::hub_umf::MotorUmf> {
-    use crate::drive::hub::HubDriveSpec;
+) -> Result<crate::machines::hub_umf::MotorUmf> {
+    use crate::machines::hub::HubDriveSpec;
     let HubDriveSpec::Pmsm(p) = drive else {
         return Err(bad(
             model,
@@ -313,7 +313,7 @@ fn build_umf(
         .machine
         .resolve()
         .map_err(|err| bad(model, what, format!("umf: {err}")))?;
-    let ag = crate::drive::airgap::AirgapModel::new(&geom)
+    let ag = crate::machines::airgap::AirgapModel::new(&geom)
         .map_err(|err| bad(model, what, format!("umf: {err}")))?;
     // The drive and the field model must describe the same machine.
     if geom.pole_pairs != cfg.motor.pole_pairs as usize {
@@ -341,7 +341,7 @@ fn build_umf(
     let x_s0 = model.bodies[ls.body].x_world_body0;
     let x_r0 = model.bodies[lr.body].x_world_body0;
     let p_r = tp(&x_r0.inverse(), tp(&x_s0, p_s));
-    crate::force::hub_umf::MotorUmf::new(
+    crate::machines::hub_umf::MotorUmf::new(
         ag,
         p_s,
         p_r,

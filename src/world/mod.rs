@@ -22,7 +22,6 @@
 
 mod assemble;
 pub mod constraints;
-pub mod driver;
 mod elements_ev;
 pub mod equilibrium;
 pub mod state;
@@ -82,7 +81,7 @@ pub struct World {
     pub road: assemble::RoadState,
     pub road_enabled: bool,
     /// Longitudinal driver writing torque demands before each step (`[driver]`).
-    pub driver: Option<driver::VehicleDriver>,
+    pub driver: Option<crate::road::driver::VehicleDriver>,
     pub loops: Vec<LoopInfo>,
     /// Free bodies whose centre of mass is driven along a direction by a
     /// prescribed-motion input with free other DOF: (input, body, direction,

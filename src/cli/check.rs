@@ -1,0 +1,139 @@
+//! `emvib check`: load and validate a model, print its structure.
+use super::{ModelArgs, load};
+use crate::error::Result;
+use crate::model::{BodyParent, Model};
+use std::sync::Arc;
+
+/// Load and validate a model; print its structure.
+#[derive(clap::Args, Debug)]
+pub struct CheckCmd {
+    #[command(flatten)]
+    pub m: ModelArgs,
+}
+
+impl CheckCmd {
+    pub fn exec(self) -> Result<u8> {
+        let CheckCmd { m } = self;
+        {
+            let model = load(&m, &[])?;
+            check(&model)?;
+            Ok(0)
+        }
+    }
+}
+
+/// `emvib check`.
+pub fn check(model: &Model) -> Result<()> {
+    let w = crate::world::World::new(Arc::new(model.clone()))?;
+    println!("model '{}' ({})", model.name, model.path.display());
+    println!(
+        "URDF {} — {} links, {} joints",
+        model.urdf.path.display(),
+        model.urdf.links.len(),
+        model.urdf.joints.len()
+    );
+    println!(
+        "bodies ({}; fixed joints merged, body 0 = world):",
+        model.bodies.len()
+    );
+    for (b, body) in model.bodies.iter().enumerate() {
+        let kind = match body.parent {
+            BodyParent::Ground => "ground".to_string(),
+            BodyParent::Welded => "welded to world".to_string(),
+            BodyParent::Free => "free body (6 DOF, tied by force elements)".to_string(),
+            BodyParent::Joint(j) => format!(
+                "child of {} joint '{}'",
+                model.joints[j].kind.name(),
+                model.joints[j].name
+            ),
+        };
+        let links: Vec<&str> = body
+            .links
+            .iter()
+            .map(|&l| model.urdf.links[l].name.as_str())
+            .collect();
+        println!(
+            "  [{b}] {:<20} {:>10.3} kg  {kind}  links: {}",
+            body.name,
+            body.mass,
+            links.join(", ")
+        );
+    }
+    println!("multibody joints ({}):", model.joints.len());
+    for j in &model.joints {
+        println!(
+            "  {:<24} {:<10} {} DOF  {} → {}",
+            j.name,
+            j.kind.name(),
+            j.ndofs,
+            model.bodies[j.parent_body].name,
+            model.bodies[j.child_body].name
+        );
+    }
+    let nc = w.n_constraints();
+    println!(
+        "loop closures ({}, {} scalar constraints):",
+        w.loops.len(),
+        nc
+    );
+    for l in &w.loops {
+        println!(
+            "  {:<24} {} ↔ {} ({} locked)",
+            l.name,
+            model.bodies[l.body1].name,
+            model.bodies[l.body2].name,
+            l.locked.count_ones()
+        );
+    }
+    let tree = model.tree_dofs();
+    println!(
+        "degrees of freedom: {} (tree) − {} (loop constraints) = {}",
+        tree,
+        nc,
+        tree as isize - nc as isize
+    );
+    println!("total mass: {:.3} kg", model.total_mass());
+    println!("force elements ({}):", w.elements.len());
+    for (e, on) in w.elements.iter().zip(&w.enabled) {
+        let bodies: Vec<&str> = e
+            .bodies()
+            .iter()
+            .map(|&b| model.bodies[b].name.as_str())
+            .collect();
+        println!(
+            "  {:<28} {:<14} {}{}",
+            e.name(),
+            e.type_name(),
+            bodies.join(" ↔ "),
+            if *on { "" } else { "  [switched off]" }
+        );
+    }
+    let sensors = crate::sensor::SensorSet::new(&w)?;
+    println!("sensor channels ({}):", sensors.channels.len());
+    for c in &sensors.channels {
+        println!("  {:<32} {:>8} Hz  {}", c.name, c.rate_hz, c.unit);
+    }
+    if !w.inputs.is_empty() {
+        println!("inputs:");
+        for i in &w.inputs {
+            println!("  {:<24} {:?}", i.name, i.kind);
+        }
+    }
+    if let Some(d) = &model.desc.driver {
+        println!(
+            "driver: speed of '{}', {:?}, torque demands into {}",
+            d.speed_link,
+            d.profile,
+            d.torque_inputs.join(", ")
+        );
+    }
+    let s = &model.desc.scenario;
+    println!(
+        "scenario: {} s at dt = {} s, outputs at {} Hz, equilibrium start: {}",
+        s.duration, s.dt, s.output_rate_hz, s.equilibrium
+    );
+    for wmsg in &model.warnings {
+        println!("warning: {wmsg}");
+    }
+    Ok(())
+}

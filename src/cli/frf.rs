@@ -1,0 +1,257 @@
+//! Output of `emvib frf`: table, CSV, JSON, plot and time-domain verification.
+
+use crate::error::{Error, Result};
+use crate::linear::frf::Frf;
+use crate::linear::{InputQuantity, LinearModel};
+use crate::model::Model;
+use crate::record::plot::LinePlot;
+use crate::world::World;
+use std::path::{Path, PathBuf};
+
+use super::{ModelArgs, load};
+use crate::linear::{frf, linearize};
+use crate::sim;
+
+pub fn report(
+    model: &Model,
+    _w: &mut World,
+    _lm: &LinearModel,
+    res: &Frf,
+    csv: Option<&Path>,
+    json: bool,
+    plot: Option<&Path>,
+    verify: bool,
+    verify_rms: Option<f64>,
+) -> Result<u8> {
+    if let Some(p) = csv {
+        let mut s = String::new();
+        for l in model.provenance.lines() {
+            s.push_str(&format!("# {l}\n"));
+        }
+        s.push_str("frequency_hz");
+        for o in &res.outputs {
+            s.push_str(&format!(",{o}.db,{o}.phase_deg"));
+        }
+        s.push('\n');
+        let dbs: Vec<Vec<f64>> = (0..res.outputs.len()).map(|o| res.db(o)).collect();
+        let phs: Vec<Vec<f64>> = (0..res.outputs.len()).map(|o| res.phase_deg(o)).collect();
+        for (i, f) in res.freqs_hz.iter().enumerate() {
+            s.push_str(&format!("{f:.6e}"));
+            for o in 0..res.outputs.len() {
+                s.push_str(&format!(",{:.6},{:.4}", dbs[o][i], phs[o][i]));
+            }
+            s.push('\n');
+        }
+        crate::cli::write_file(p, &s)?;
+    }
+    if json {
+        let outs: Vec<serde_json::Value> = (0..res.outputs.len())
+            .map(|o| {
+                serde_json::json!({
+                    "name": res.outputs[o],
+                    "magnitude_db": res.db(o),
+                    "phase_deg": res.phase_deg(o),
+                })
+            })
+            .collect();
+        let v = serde_json::json!({
+            "input": res.input,
+            "input_quantity": res.quantity,
+            "frequencies_hz": res.freqs_hz,
+            "outputs": outs,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v).expect("serializable")
+        );
+    } else {
+        summary(res);
+    }
+    let mut code = 0;
+    let mut ver = None;
+    if verify {
+        let (f_lo, f_hi) = (
+            res.freqs_hz[0].max(1.0),
+            res.freqs_hz[res.freqs_hz.len() - 1],
+        );
+        let r = crate::linear::verify::verify_at(
+            std::sync::Arc::new(model.clone()),
+            &res.input,
+            &res.outputs,
+            f_lo,
+            f_hi,
+            20.0,
+            model.desc.scenario.seed,
+            verify_rms,
+        )?;
+        println!(
+            "time-domain check: {:.1} s simulated, H1 at {} Hz sampling, compared where coherence > 0.95 over {f_lo:.2}-{f_hi:.2} Hz:",
+            r.simulated_s, r.fs_hz
+        );
+        for (o, (d, f, n)) in r.outputs.iter().zip(&r.worst) {
+            let verdict = if *n > 0 && *d <= 1.0 { "ok" } else { "DIFFERS" };
+            println!(
+                "  {o:<28} largest difference {d:.3} dB at {f:.2} Hz over {n} frequencies: {verdict}"
+            );
+            if verdict != "ok" {
+                code = 1;
+            }
+        }
+        ver = Some(r);
+    }
+    if let Some(p) = plot {
+        let unit = match res.quantity {
+            InputQuantity::Force => "per N",
+            InputQuantity::Displacement => "per m of road",
+            InputQuantity::Acceleration => "per unit input acceleration",
+        };
+        let mut lp = LinePlot::new(
+            format!("{}: FRF from '{}'", model.name, res.input),
+            "Frequency [Hz]",
+            format!("|H| [dB, {unit}]"),
+        )
+        .log_x();
+        for (o, name) in res.outputs.iter().enumerate() {
+            lp = lp.series(name.clone(), res.freqs_hz.clone(), res.db(o));
+        }
+        if let Some(r) = &ver {
+            let (f0, f1) = (res.freqs_hz[0], res.freqs_hz[res.freqs_hz.len() - 1]);
+            for (o, name) in r.outputs.iter().enumerate() {
+                let (f, d): (Vec<f64>, Vec<f64>) = r
+                    .freqs_hz
+                    .iter()
+                    .zip(&r.h1_db[o])
+                    .zip(&r.coherence[o])
+                    .filter(|((f, _), c)| **c > 0.95 && **f >= f0 && **f <= f1)
+                    .map(|((f, d), _)| (*f, *d))
+                    .unzip();
+                lp = lp.series(format!("{name} (time-domain H1)"), f, d);
+            }
+        }
+        let is_svg = p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.eq_ignore_ascii_case("svg"))
+            .unwrap_or(false);
+        if let Some(d) = p.parent() {
+            if !d.as_os_str().is_empty() {
+                std::fs::create_dir_all(d).map_err(|e| Error::output(d, e))?;
+            }
+        }
+        let r = if is_svg {
+            lp.write_svg(p)
+        } else {
+            lp.write_png(p)
+        };
+        r.map_err(|e| Error::output(p, e))?;
+        if !json {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(code)
+}
+
+fn summary(res: &Frf) {
+    println!(
+        "FRF from '{}' ({:?}) at {} frequencies {:.3}–{:.3} Hz:",
+        res.input,
+        res.quantity,
+        res.freqs_hz.len(),
+        res.freqs_hz[0],
+        res.freqs_hz[res.freqs_hz.len() - 1]
+    );
+    for (o, name) in res.outputs.iter().enumerate() {
+        let db = res.db(o);
+        let (imax, vmax) =
+            db.iter().enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |a, (i, v)| if *v > a.1 { (i, *v) } else { a },
+            );
+        println!(
+            "  {name:<28} peak {vmax:8.2} dB at {:.3} Hz; {:8.2} dB at {:.3} Hz; {:8.2} dB at {:.3} Hz",
+            res.freqs_hz[imax],
+            db[0],
+            res.freqs_hz[0],
+            db[db.len() - 1],
+            res.freqs_hz[db.len() - 1]
+        );
+    }
+}
+
+/// Frequency response / transmissibility from one input to sensor outputs.
+#[derive(clap::Args, Debug)]
+pub struct FrfCmd {
+    #[command(flatten)]
+    pub m: ModelArgs,
+    /// Input name (an entry of [inputs]).
+    #[arg(long)]
+    pub input: String,
+    /// Output channels, comma separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub output: Vec<String>,
+    #[arg(long, default_value_t = 0.1)]
+    pub fmin: f64,
+    #[arg(long, default_value_t = 100.0)]
+    pub fmax: f64,
+    #[arg(long, default_value_t = 400)]
+    pub points: usize,
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+    /// Plot file (.svg or .png).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Also estimate H1 from a time-domain run and report the largest dB difference.
+    #[arg(long)]
+    pub verify: bool,
+    /// RMS level of the --verify excitation (N, N m or m; default: 0.1 % of the
+    /// weight for forces, 1 mm for road and prescribed motion).
+    #[arg(long)]
+    pub verify_rms: Option<f64>,
+    #[arg(long)]
+    pub no_equilibrium: bool,
+}
+
+impl FrfCmd {
+    pub fn exec(self) -> Result<u8> {
+        let FrfCmd {
+            m,
+            input,
+            output,
+            fmin,
+            fmax,
+            points,
+            csv,
+            json,
+            plot,
+            verify,
+            verify_rms,
+            no_equilibrium,
+        } = self;
+        {
+            if !(fmin > 0.0 && fmax > fmin && points >= 2) {
+                return Err(Error::input(
+                    "--fmin/--fmax/--points",
+                    "need 0 < fmin < fmax and points ≥ 2",
+                ));
+            }
+            let model = load(&m, &[])?;
+            let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
+            let lm = linearize(&mut w, std::slice::from_ref(&input), &output)?;
+            let freqs = frf::log_grid(fmin, fmax, points);
+            let res = frf::frf_fast(&lm, &input, &freqs);
+            report(
+                &model,
+                &mut w,
+                &lm,
+                &res,
+                csv.as_deref(),
+                json,
+                plot.as_deref(),
+                verify,
+                verify_rms,
+            )
+        }
+    }
+}

@@ -1,0 +1,199 @@
+//! Hub motor: the electric drive's air-gap torque between stator and rotor.
+//!
+//! `T` [N m] from the drive ([`crate::machines::hub::HubDrive`]) acts on the
+//! rotor about the spin axis `a` (fixed to the stator; positive drives the
+//! rotor forward about `a`) and its reaction `−T a` on the stator, so the
+//! drive torque of the EV paper's eq. 8 (`T_ei − F_xi r_w = I_i ω̇_i`) spins
+//! the wheel and its reaction loads the wheel carrier and, through the
+//! suspension, the body. The demand `T*` is the value of a named `signal`
+//! input (written by the `[driver]` or a scenario excitation). Per step the
+//! element hands the drive the rotor's mechanical angle relative to the
+//! stator at the step start, `θ_m` (integrated from `ω_m`), and the relative
+//! speed `ω_m = (ω_r − ω_s)·a` (held over the step).
+//!
+//! With an `umf` table (or `[drive] umf = true`) the element also applies the
+//! unbalanced magnetic force of the air-gap model, evaluated with the drive's
+//! phase currents, the rotor angle θ_m and the eccentricity of its two bodies
+//! (two-way coupling, [`crate::machines::hub_umf`]); the drive must then have phase
+//! currents (`type = "pmsm"`). The UMF lives here because it needs the
+//! drive's currents and angle of the same step.
+//!
+//! Left out here (drive matters): torque ripple and losses of the ideal
+//! source (the PMSM drive has the ripple).
+
+use crate::force::*;
+use crate::machines::hub::HubDrive;
+use crate::machines::hub_umf::MotorUmf;
+use crate::math::*;
+
+pub struct HubMotor {
+    pub name: String,
+    pub group: Option<String>,
+    pub stator: usize,
+    pub rotor: usize,
+    /// Spin axis in the stator body frame (unit).
+    pub axis_s: DVec3,
+    /// Index of the torque-demand input.
+    pub demand: usize,
+    pub drive: Box<dyn HubDrive>,
+    /// Rotor angle relative to the stator [rad] (integrated).
+    pub theta_m: f64,
+    /// Unbalanced magnetic force (None: off).
+    pub umf: Option<MotorUmf>,
+}
+
+impl HubMotor {
+    fn axis(&self, s: &StateView) -> DVec3 {
+        s.bodies[self.stator].pose.rotation * self.axis_s
+    }
+    /// Relative spin speed ω_m [rad/s].
+    pub fn omega_m(&self, s: &StateView) -> f64 {
+        (s.bodies[self.rotor].angvel - s.bodies[self.stator].angvel).dot(self.axis(s))
+    }
+    /// Torque on the rotor [N m] at the present state.
+    pub fn torque(&self, s: &StateView) -> f64 {
+        self.drive.torque(s.inputs[self.demand])
+    }
+}
+
+impl ForceElement for HubMotor {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        "hub_motor"
+    }
+    fn group(&self) -> Option<&str> {
+        self.group.as_deref()
+    }
+    fn add_forces(&self, s: &StateView, out: &mut Forces) {
+        if let Some(u) = &self.umf {
+            if let Some((f_s, f_r, p)) = u.forces(s, self.stator, self.rotor) {
+                out.add_at_point(s, self.stator, p, f_s);
+                out.add_at_point(s, self.rotor, p, f_r);
+            }
+        }
+        let t = self.torque(s);
+        if t == 0.0 {
+            return;
+        }
+        let a = self.axis(s);
+        out.add_torque(self.rotor, a * t);
+        out.add_torque(self.stator, -a * t);
+    }
+    fn outputs(&self) -> Vec<String> {
+        let mut v: Vec<String> = [
+            "torque",
+            "demand",
+            "omega_m",
+            "speed_rpm",
+            "theta_m",
+            "power",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(self.drive.outputs());
+        // A drive with phase currents always lists the UMF channels (zero
+        // with the UMF off), so a recording keeps its layout across ablations.
+        if self.umf.is_some() || self.drive.phase_currents().is_some() {
+            v.extend(MotorUmf::outputs().iter().map(|s| s.to_string()));
+        }
+        v
+    }
+    fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
+        let t = self.torque(s);
+        let w = self.omega_m(s);
+        out.extend([
+            t,
+            s.inputs[self.demand],
+            w,
+            w * 60.0 / std::f64::consts::TAU,
+            self.theta_m,
+            t * w,
+        ]);
+        self.drive.eval_outputs(out);
+        if let Some(u) = &self.umf {
+            u.eval_outputs(s, self.stator, self.rotor, out);
+        } else if self.drive.phase_currents().is_some() {
+            out.extend([0.0; 7]);
+        }
+    }
+    fn advance(&mut self, s: &StateView, dt: f64) {
+        let w = self.omega_m(s);
+        self.drive
+            .advance(dt, self.theta_m, w, s.inputs[self.demand]);
+        let theta_mid = self.theta_m + 0.5 * w * dt;
+        if w.is_finite() {
+            self.theta_m += w * dt;
+        }
+        if let Some(u) = &mut self.umf {
+            let i = self.drive.phase_currents().unwrap_or([0.0; 3]);
+            u.advance(s, self.stator, self.rotor, i, theta_mid);
+        }
+    }
+    fn set_reference(&mut self, s: &StateView) {
+        if let Some(u) = &mut self.umf {
+            u.set_reference(s, self.stator, self.rotor);
+        }
+    }
+    fn failure(&self) -> Option<String> {
+        self.umf.as_ref().and_then(|u| u.failure.clone())
+    }
+    fn bodies(&self) -> Vec<usize> {
+        vec![self.stator, self.rotor]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::machines::hub::IdealLag;
+
+    #[test]
+    fn torque_pair_on_rotor_and_stator_and_angle() {
+        let mut m = HubMotor {
+            name: "m".into(),
+            group: None,
+            stator: 1,
+            rotor: 2,
+            axis_s: DVec3::Y,
+            demand: 0,
+            drive: Box::new(IdealLag::new(0.0, None).unwrap()),
+            theta_m: 0.0,
+            umf: None,
+        };
+        let st = [
+            BodyState::GROUND,
+            BodyState {
+                pose: Pose::from_rotation(DQuat::from_rotation_y(0.1)),
+                linvel: DVec3::ZERO,
+                angvel: DVec3::new(0.0, 1.0, 0.0),
+            },
+            BodyState {
+                pose: Pose::IDENTITY,
+                linvel: DVec3::ZERO,
+                angvel: DVec3::new(0.0, 21.0, 0.0),
+            },
+        ];
+        let inputs = [120.0];
+        let s = StateView {
+            t: 0.0,
+            bodies: &st,
+            joints: &[],
+            excitation: &[],
+            inputs: &inputs,
+        };
+        let mut f = Forces::new(3);
+        m.add_forces(&s, &mut f);
+        assert!((f.tau[2] - DVec3::new(0.0, 120.0, 0.0)).length() < 1e-12);
+        assert!((f.tau[1] + f.tau[2]).length() < 1e-12);
+        assert!((m.omega_m(&s) - 20.0).abs() < 1e-12);
+        m.advance(&s, 0.01);
+        assert!((m.theta_m - 0.2).abs() < 1e-12);
+        let mut out = Vec::new();
+        m.eval_outputs(&s, &mut out);
+        assert_eq!(out.len(), m.outputs().len());
+        assert!((out[5] - 120.0 * 20.0).abs() < 1e-9);
+    }
+}
