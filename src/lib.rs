@@ -55,4 +55,5 @@ pub mod road;
 pub mod sensor;
 pub mod signal;
 pub mod sim;
+pub mod sweep;
 pub mod world;

@@ -6,6 +6,7 @@ pub mod linearize;
 pub mod modal;
 pub mod ride;
 pub mod run;
+pub mod sweep;
 pub mod tyre;
 
 use crate::error::{Error, Result};
@@ -52,6 +53,8 @@ pub enum Command {
     Tyre(tyre::TyreCmd),
     /// Export the continuous-time state-space model (A, B, C, D) as JSON.
     Linearize(linearize::LinearizeCmd),
+    /// Run a parameter sweep (TOML sweep file) locally on every core or as a Slurm job array.
+    Sweep(sweep::SweepCmd),
 }
 
 /// Loads a model with overrides.
@@ -81,6 +84,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Command::Ride(c) => c.exec(),
         Command::Tyre(c) => c.exec(),
         Command::Linearize(c) => c.exec(),
+        Command::Sweep(c) => c.exec(),
     }
 }
 

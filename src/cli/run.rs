@@ -72,6 +72,7 @@ impl RunCmd {
                 progress: !quiet,
                 quiet,
                 plots,
+                keep_channels: false,
             };
             let s = sim::run(model.clone(), &opts, Some(stop))?;
             if !quiet {

@@ -78,6 +78,23 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Folder for the PNG files of `[analysis]` and `[[spectrograms]]` (default: none).
     pub plots: Option<PathBuf>,
+    /// Keep every channel in memory and return it in [`RunSummary::recorded`]
+    /// (for library callers: the Python bindings, sweeps; default: no).
+    pub keep_channels: bool,
+}
+
+/// Channels kept in memory by a run with [`RunOptions::keep_channels`]: the
+/// samples a recording would hold (decimated, at each channel's rate, times
+/// shifted by the anti-alias filter delay as in the `.rrd`).
+#[derive(Clone, Debug, Default)]
+pub struct Recorded {
+    pub channels: Vec<crate::sensor::Channel>,
+    /// `t[channel][sample]` [s].
+    pub t: Vec<Vec<f64>>,
+    /// `v[channel][sample]` [channel unit].
+    pub v: Vec<Vec<f64>>,
+    /// Provenance lines (as in the recording's header).
+    pub provenance: Vec<String>,
 }
 
 /// Summary of a run.
@@ -92,6 +109,8 @@ pub struct RunSummary {
     /// The failure that stopped the run early (outputs are still valid).
     pub failure: Option<Error>,
     pub outputs: Vec<PathBuf>,
+    /// The channels, with [`RunOptions::keep_channels`].
+    pub recorded: Option<Recorded>,
 }
 
 /// Builds the world, solves equilibrium (if asked), applies initial conditions
@@ -368,6 +387,12 @@ pub fn run(
     let delays: Vec<f64> = (0..sensors.channels.len())
         .map(|c| sensors.delay(c))
         .collect();
+    let mut mem = opts.keep_channels.then(|| Recorded {
+        channels: sensors.channels.clone(),
+        t: vec![Vec::new(); sensors.channels.len()],
+        v: vec![Vec::new(); sensors.channels.len()],
+        provenance: provenance.clone(),
+    });
     if let Some(r) = &rrd {
         r.log_poses(&model, w.t, w.body_states())?;
     }
@@ -405,6 +430,10 @@ pub fn run(
             if keep[c] {
                 kept[c].t.push(tc);
                 kept[c].v.push(v);
+            }
+            if let Some(m) = mem.as_mut() {
+                m.t[c].push(tc);
+                m.v[c].push(v);
             }
             if let Some(a) = analysis.as_mut() {
                 a.push(c, tc, v);
@@ -500,5 +529,6 @@ pub fn run(
         interrupted,
         failure,
         outputs,
+        recorded: mem,
     })
 }
