@@ -172,7 +172,12 @@ fn a_failing_case_is_recorded_and_the_others_run() {
     assert_eq!(r.ran, 2);
     assert_eq!(r.failed.len(), 1, "{:?}", r.failed);
     assert_eq!(r.failed[0].0, "stiff_tyre");
-    assert!(r.failed[0].1.contains("too large"), "{}", r.failed[0].1);
+    // A 1e12 N/m tyre: no static equilibrium (or a step above the stability limit).
+    let msg = &r.failed[0].1;
+    assert!(
+        msg.contains("equilibrium not found") || msg.contains("too large"),
+        "{msg}"
+    );
     let res = emvib::sweep::table::gather(&plan);
     let (csv, _) = emvib::sweep::table::write(&plan, &res).unwrap();
     let text = std::fs::read_to_string(csv).unwrap();

@@ -9,6 +9,9 @@
 //! a run polls Python's signal handlers every 50 ms and stops cleanly on
 //! Ctrl-C (raising `KeyboardInterrupt`).
 
+// `!(x > 0.0)` is the NaN-rejecting form of a positivity check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod recording;
 
 use emvib::error::Error;
@@ -160,7 +163,7 @@ fn arr2<'py>(py: Python<'py>, m: &rapier3d_f64::na::DMatrix<f64>) -> Bound<'py, 
 
 /// A loaded description (the constant model) with its overrides.
 #[pyclass(name = "Model", module = "emvib._native", frozen)]
-struct Model_ {
+struct PyModel {
     model: Arc<Model>,
     path: PathBuf,
     sets: Vec<String>,
@@ -169,20 +172,20 @@ struct Model_ {
 /// Loads a description with `--set` overrides given as a dict.
 #[pyfunction]
 #[pyo3(signature = (path, overrides=None))]
-fn load(py: Python<'_>, path: PathBuf, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Model_> {
+fn load(py: Python<'_>, path: PathBuf, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<PyModel> {
     let sets = set_strings(overrides)?;
     let (p, s) = (path.clone(), sets.clone());
     let m = py
         .detach(move || emvib::model::load(&p, &s))
         .map_err(to_py)?;
-    Ok(Model_ {
+    Ok(PyModel {
         model: Arc::new(m),
         path,
         sets,
     })
 }
 
-impl Model_ {
+impl PyModel {
     fn with(&self, extra: &[String]) -> Result<Arc<Model>, Error> {
         if extra.is_empty() {
             return Ok(self.model.clone());
@@ -194,7 +197,7 @@ impl Model_ {
 }
 
 #[pymethods]
-impl Model_ {
+impl PyModel {
     #[getter]
     fn name(&self) -> String {
         self.model.name.clone()
@@ -591,7 +594,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", py.get_type::<InputError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("OutputError", py.get_type::<OutputError>())?;
-    m.add_class::<Model_>()?;
+    m.add_class::<PyModel>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

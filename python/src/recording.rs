@@ -86,8 +86,8 @@ fn read_rrd(path: &Path) -> Result<Recording> {
             for d in c.component_descriptors() {
                 if let Some(arr) = c.raw_component_array(d.component) {
                     if let Some(s) = arr.as_string_opt::<i32>() {
-                        for i in 0..s.len() {
-                            provenance.extend(s.value(i).lines().map(str::to_string));
+                        for text in s.iter().flatten() {
+                            provenance.extend(text.lines().map(str::to_string));
                         }
                     }
                 }
@@ -119,9 +119,7 @@ fn read_rrd(path: &Path) -> Result<Recording> {
                 }
                 let vals = list.value(row);
                 if let Some(v) = vals.as_primitive_opt::<Float64Type>() {
-                    for k in 0..v.len() {
-                        e.0.push((*t, v.value(k)));
-                    }
+                    e.0.extend(v.values().iter().map(|x| (*t, *x)));
                 }
             }
         }

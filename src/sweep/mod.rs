@@ -368,10 +368,11 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
     let mut cases = Vec::new();
     let mut names = std::collections::HashSet::new();
     for (i, (d, mut vals)) in descs.into_iter().zip(values).enumerate() {
-        let cname = match &file.case.get(i).and_then(|c| c.name.clone()) {
-            Some(n) => n.clone(),
-            None => format!("case_{i:04}"),
-        };
+        let cname = file
+            .case
+            .get(i)
+            .and_then(|c| c.name.clone())
+            .unwrap_or_else(|| format!("case_{i:04}"));
         if !valid_name(&cname) {
             return Err(err(format!(
                 "[[case]] {}: name '{cname}' must be letters, digits, '_', '-' or '.'",

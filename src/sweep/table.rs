@@ -188,7 +188,8 @@ pub fn write(plan: &Plan, results: &[Option<CaseResult>]) -> Result<(PathBuf, Pa
     s.push_str(
         &head
             .iter()
-            .map(|h| csv_field(h))
+            .map(String::as_str)
+            .map(csv_field)
             .collect::<Vec<_>>()
             .join(","),
     );
