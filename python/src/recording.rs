@@ -70,7 +70,7 @@ fn read_rrd(path: &Path) -> Result<Recording> {
     let bad = |e: String| Error::input(path, format!("not a readable rerun recording: {e}"));
     let mut series: BTreeMap<String, (Vec<(i64, f64)>, usize)> = BTreeMap::new();
     let mut provenance = Vec::new();
-    let timeline = rerun::external::re_log_types::TimelineName::new("sim_time");
+    let timeline = rerun::external::re_log_types::TimelineName::from_static_str("sim_time");
     let mut order = 0usize;
     for msg in
         DecoderApp::decode_eager(std::io::BufReader::new(f)).map_err(|e| bad(e.to_string()))?

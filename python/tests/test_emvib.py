@@ -83,7 +83,7 @@ def test_run_channels_equal_cli_recording(tmp_path):
 
 def test_csv_reader_matches_the_run(tmp_path):
     csv = tmp_path / "qc.csv"
-    m = emvib.load(QC, {"switches.road": False})
+    m = emvib.load(QC, {"elements.suspension.damping": 1500.0})
     rec = m.run(duration=0.1, csv=csv, outputs=["body_acc", "travel"])
     back = emvib.read_recording(csv)
     assert set(rec.names()) <= set(back.names())
