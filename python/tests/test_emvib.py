@@ -132,3 +132,21 @@ def test_ctrl_c_stops_a_long_run():
     with pytest.raises(KeyboardInterrupt):
         m.run(duration=1.0e4)
     assert time.monotonic() - t0 < 30.0
+
+
+def test_simulation_failure_raises_like_the_cli(tmp_path):
+    # Table 1's hub bearing cannot carry the coupled motor: the launch stops
+    # with rotor-stator contact after about 0.1 s (README, four_hub_ev.toml).
+    ev = REPO / "models" / "four_hub_ev.toml"
+    with pytest.raises(emvib.SimulationError) as e:
+        emvib.load(ev).run(duration=0.12, outputs=["ecc_rl"])
+    assert e.value.exit_code == 1
+    assert "rotor about to touch the stator" in str(e.value)
+    part = e.value.recording["ecc_rl.ez_dyn"]
+    assert 50 < len(part) < 120  # 1 kHz channel up to the failure
+    r = cli("run", ev, "--duration", "0.12", "--out", tmp_path / "ev.rrd", "--quiet", ok=False)
+    assert r.returncode == 1
+    assert f"error: {e.value}" in r.stderr
+    back = emvib.read_recording(tmp_path / "ev.rrd")
+    n = len(back["ecc_rl.ez_dyn"])
+    assert np.array_equal(back["ecc_rl.ez_dyn"].v, part.v[:n])
