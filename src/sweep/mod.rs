@@ -101,11 +101,11 @@ fn valid_name(s: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.')
 }
 
+/// Parameter columns, one case description per case and its column values.
+type Expanded = (Vec<Column>, Vec<spec::CaseDesc>, Vec<Vec<Value>>);
+
 /// Expands parameters into (description, sets, values) per case.
-fn expand(
-    path: &Path,
-    f: &SweepFile,
-) -> Result<(Vec<Column>, Vec<spec::CaseDesc>, Vec<Vec<Value>>)> {
+fn expand(path: &Path, f: &SweepFile) -> Result<Expanded> {
     let err = |m: String| Error::input(path, m);
     if !f.case.is_empty() && !f.parameter.is_empty() {
         return Err(err(
