@@ -9,8 +9,9 @@
 //! a run polls Python's signal handlers every 50 ms and stops cleanly on
 //! Ctrl-C (raising `KeyboardInterrupt`).
 
-// `!(x > 0.0)` is the NaN-rejecting form of a positivity check.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// `!(x > 0.0)` is the NaN-rejecting form of a positivity check; Python
+// keyword arguments are function parameters.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
 
 mod recording;
 
