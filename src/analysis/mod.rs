@@ -12,14 +12,14 @@
 //!   axes, with vertical lines at the mean frequency of each order line.
 //! - `[analysis.spectrograms.NAME]`: STFT PSD map
 //!   ([`crate::signal::stft::stft`], Hann segments of `segment_s`, overlap
-//!   fraction `overlap`) in dB re 1 unit²/Hz with its order lines
+//!   fraction `overlap`) in dB re 1 (channel unit)²/Hz with its order lines
 //!   ([`crate::record::plot::SpectrogramPlot`]).
 //!
 //! Files: `DIR/spectrum_NAME.png`, `DIR/stft_NAME.png`; recording entities
 //! `analysis/spectrum/NAME`, `analysis/stft/NAME` (static images).
 
 use crate::error::{Error, Result};
-use crate::record::plot::{LinePlot, Series, SpectrogramPlot};
+use crate::record::plot::{LinePlot, Series, SpectrogramPlot, squared_unit};
 use crate::sensor::Channel;
 use crate::signal::psd::{WelchConfig, welch_psd};
 use crate::signal::stft::{FrequencyTrace, StftScaling, harmonic_line, stft};
@@ -112,6 +112,7 @@ pub struct Collector {
     slot: Vec<usize>,
     names: Vec<String>,
     rates: Vec<f64>,
+    units: Vec<&'static str>,
     data: Vec<(Vec<f64>, Vec<f64>)>,
     origin: PathBuf,
 }
@@ -126,6 +127,7 @@ impl Collector {
         let mut slot = vec![usize::MAX; channels.len()];
         let mut names = Vec::new();
         let mut rates = Vec::new();
+        let mut units = Vec::new();
         let mut need = |name: &str, what: &str| -> Result<()> {
             let c = channels
                 .iter()
@@ -144,6 +146,7 @@ impl Collector {
                 slot[c] = names.len();
                 names.push(name.to_string());
                 rates.push(channels[c].rate_hz);
+                units.push(channels[c].unit);
             }
             Ok(())
         };
@@ -196,6 +199,7 @@ impl Collector {
             slot,
             names,
             rates,
+            units,
             data: vec![(Vec::new(), Vec::new()); n],
             origin: origin.to_path_buf(),
         })
@@ -213,6 +217,10 @@ impl Collector {
     fn series(&self, name: &str) -> (&[f64], &[f64], f64) {
         let k = self.names.iter().position(|n| n == name).expect("resolved");
         (&self.data[k].0, &self.data[k].1, self.rates[k])
+    }
+
+    fn unit(&self, name: &str) -> &'static str {
+        self.units[self.names.iter().position(|n| n == name).expect("resolved")]
     }
 
     fn traces(&self) -> Result<IndexMap<String, FrequencyTrace>> {
@@ -268,10 +276,17 @@ impl Collector {
         for (name, s) in &self.desc.spectra {
             let what = format!("analysis.spectra.{name}");
             let img = (|| -> std::result::Result<crate::record::plot::Image, String> {
+                let mut units: Vec<String> = Vec::new();
+                for c in &s.channels {
+                    let u = squared_unit(self.unit(c));
+                    if !units.contains(&u) {
+                        units.push(u);
+                    }
+                }
                 let mut plot = LinePlot::new(
                     format!("{name}: Welch PSD"),
                     "Frequency [Hz]",
-                    "PSD [unit²/Hz]",
+                    format!("PSD [{}/Hz]", units.join(", ")),
                 )
                 .log_y();
                 let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
@@ -368,10 +383,11 @@ impl Collector {
                     Some(f) => sp.crop_freq(f),
                     None => sp,
                 };
-                let mut plot = SpectrogramPlot::from_spectrogram(
+                let mut plot = SpectrogramPlot::from_spectrogram_in(
                     format!("{name}: {} STFT", s.channel),
                     &sp,
                     -300.0,
+                    self.unit(&s.channel),
                 )
                 .map_err(|e| fail(what.clone(), &e))?;
                 let top = plot

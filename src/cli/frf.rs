@@ -4,7 +4,7 @@ use crate::error::{Error, Result};
 use crate::linear::frf::Frf;
 use crate::linear::{InputQuantity, LinearModel};
 use crate::model::Model;
-use crate::record::plot::LinePlot;
+use crate::record::plot::{LinePlot, Panel};
 use crate::world::World;
 use std::path::{Path, PathBuf};
 
@@ -111,9 +111,12 @@ pub fn report(
             format!("|H| [dB, {unit}]"),
         )
         .log_x();
+        let mut phase = Panel::phase_deg();
         for (o, name) in res.outputs.iter().enumerate() {
             lp = lp.series(name.clone(), res.freqs_hz.clone(), res.db(o));
+            phase = phase.series(name.clone(), res.freqs_hz.clone(), res.phase_deg(o));
         }
+        lp = lp.panel(phase);
         if let Some(r) = &ver {
             let (f0, f1) = (res.freqs_hz[0], res.freqs_hz[res.freqs_hz.len() - 1]);
             for (o, name) in r.outputs.iter().enumerate() {

@@ -50,13 +50,13 @@ fn write_plot(p: &Path, tir: &Path, curves: &[RigCurve]) -> Result<()> {
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
     let mut lp = LinePlot::new(
-        format!("Steady-state F_x(kappa), {name}"),
-        "Longitudinal slip kappa [-]",
-        "F_x [N]",
+        format!("Steady-state F_{{x}}(κ), {name}"),
+        "Longitudinal slip κ [-]",
+        "F_{x} [N]",
     );
     for c in curves {
         lp = lp.series(
-            format!("F_z = {:.0} N", c.fz),
+            format!("F_{{z}} = {:.0} N", c.fz),
             c.kappa.clone(),
             c.fx.clone(),
         );

@@ -1,34 +1,50 @@
-//! Plot writers with no font or graphics library beyond `png` and the
-//! `font8x8` bitmap font: line plots (PNG and SVG), spectrograms with a colour
-//! bar and overlaid order lines (PNG and SVG), and raw RGB images (PNG).
+//! Plot writers on `plotters`: line plots with optional second panel (PNG and
+//! SVG), spectrograms with a colour bar and overlaid order lines (PNG and
+//! SVG), and raw RGB images (PNG).
 //!
-//! A plot is laid out once into a list of primitives (polylines, rectangles,
-//! text, embedded images) in pixel coordinates (origin top-left, y down); the
-//! list is then either rasterised (anti-aliased lines by distance-to-segment
-//! coverage, 8×8 glyphs scaled by an integer factor, text along y rotated by
-//! 90°) or written as SVG (text as `<text>` in a monospace face sized so a
-//! character is as wide as the bitmap glyph; images as embedded PNG).
+//! The layout is ours: a plot is laid out once into a list of primitives
+//! (polylines, rectangles, text, embedded images) in pixel coordinates
+//! (origin top-left, y down), with tick choice, label thinning, legend and
+//! order-line label placement computed here. The primitives are then drawn by
+//! `plotters` on its bitmap backend (anti-aliased lines, TrueType text) or
+//! its SVG backend (text as `<text>`; images embedded as base64 PNG).
+//!
+//! Text is set in DejaVu Sans, embedded in the binary
+//! (`assets/fonts/DejaVuSans.ttf`, its licence beside it) and rasterised by
+//! `ab_glyph`: no system font library or font file is needed at run time.
+//! Sizes are in pixels (the font's ascent − descent). Labels may carry sub-
+//! and superscripts: `_{…}` and `^{…}` (braces required, one level), e.g.
+//! `"f_{c}"`, `"PSD [(m/s²)²/Hz]"`, `"10^{-3}"`; everything else is literal
+//! (channel names such as `m.i_a` stay as they are).
 //!
 //! Axes: linear axes get 1–2–5 × 10^k ticks; logarithmic axes get a labelled
-//! tick per decade (`0.1`, `1`, `10`, …) and unlabelled minor ticks at 2…9
-//! (labels at 2 and 5 too when the axis spans less than two decades).
-//! Automatic y limits are the data range padded by 5 % and widened to whole
-//! tick steps; automatic x limits are the data range.
+//! tick per decade (`0.1`, `1`, `10`, …, `10⁵` beyond 10⁴) and unlabelled
+//! minor ticks at 2…9 (labels at 2 and 5 too when the axis spans less than
+//! two decades). Automatic y limits are the data range padded by 5 % and
+//! widened to whole tick steps; automatic x limits are the data range.
 //!
 //! ```no_run
-//! use emvib::record::plot::LinePlot;
+//! use emvib::record::plot::{LinePlot, Panel};
 //! let f: Vec<f64> = (1..=1000).map(|i| 0.1 * 1.00693f64.powi(i)).collect();
 //! let db: Vec<f64> = f.iter().map(|f| -20.0 * (1.0 + f * f).log10()).collect();
+//! let ph: Vec<f64> = f.iter().map(|f| -f.atan().to_degrees()).collect();
 //! LinePlot::new("Transmissibility", "Frequency [Hz]", "|T| [dB]")
 //!     .log_x()
 //!     .series("seat", f.clone(), db)
+//!     .panel(Panel::phase_deg().series("seat", f, ph))
 //!     .write_png("frf.png")
 //!     .unwrap();
 //! ```
 
 use crate::signal::stft::Spectrogram;
-use std::fmt::Write as _;
+use plotters::backend::{BitMapBackend, DrawingBackend, SVGBackend};
+use plotters::style::colors::colormaps::{BlackWhite, Bone, ColorMap, ViridisRGB};
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{
+    Color, FontDesc, FontFamily, FontStyle, FontTransform, RGBColor, ShapeStyle, TextStyle,
+};
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// An 8-bit RGB colour.
 pub type Rgb = [u8; 3];
@@ -49,6 +65,9 @@ pub enum PlotError {
     /// The plot description is unusable.
     #[error("invalid plot input `{name}`: {reason}")]
     Invalid { name: &'static str, reason: String },
+    /// The drawing backend failed.
+    #[error("drawing failed: {0}")]
+    Draw(String),
 }
 
 fn invalid(name: &'static str, reason: impl Into<String>) -> PlotError {
@@ -56,6 +75,10 @@ fn invalid(name: &'static str, reason: impl Into<String>) -> PlotError {
         name,
         reason: reason.into(),
     }
+}
+
+fn draw_err(e: impl std::fmt::Display) -> PlotError {
+    PlotError::Draw(e.to_string())
 }
 
 /// Distinct series colours (the "tab10" palette).
@@ -91,8 +114,126 @@ const GRID_MINOR: Rgb = [240, 240, 240];
 /// Largest plot side [px].
 pub const MAX_SIDE: u32 = 16_384;
 
-/// Glyph size of the bitmap font at scale 1 [px].
-const GLYPH: f64 = 8.0;
+// ---------------------------------------------------------------------------
+// Embedded font and rich text
+// ---------------------------------------------------------------------------
+
+/// Family name the embedded font is registered under (and named in SVG).
+const FONT_FAMILY: &str = "DejaVu Sans";
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// DejaVu Sans vertical metrics (hhea: ascender 1901, descender −483 of
+/// 2048 units per em). `ab_glyph` scales a font so that ascent − descent is
+/// the requested pixel size s, so the ascent is `ASCENT·s` and the em
+/// `EM·s`.
+const ASCENT: f64 = 1901.0 / 2384.0;
+const EM: f64 = 2048.0 / 2384.0;
+
+/// Text sizes [px]: tick labels, axis labels and legend, title.
+const TICK_PX: f64 = 13.0;
+const LABEL_PX: f64 = 15.0;
+const TITLE_PX: f64 = 19.0;
+
+/// Sub- and superscripts: size relative to the text, baseline shift
+/// (positive down) relative to the text size.
+const SCRIPT_SCALE: f64 = 0.7;
+const SUP_SHIFT: f64 = -0.36;
+const SUB_SHIFT: f64 = 0.17;
+
+/// Registers the embedded font with `plotters` once.
+fn font() -> Result<(), PlotError> {
+    static OK: OnceLock<bool> = OnceLock::new();
+    let ok = *OK.get_or_init(|| {
+        plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT_BYTES).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(invalid("font", "the embedded TrueType font does not parse"))
+    }
+}
+
+fn font_desc(size: f64) -> FontDesc<'static> {
+    FontDesc::new(FontFamily::Name(FONT_FAMILY), size, FontStyle::Normal)
+}
+
+/// A piece of text at one level: 0 normal, 1 superscript, −1 subscript.
+#[derive(Clone, Debug, PartialEq)]
+struct Run {
+    text: String,
+    level: i8,
+}
+
+/// Splits `s` at `^{…}` and `_{…}` into runs.
+fn runs(s: &str) -> Vec<Run> {
+    let mut out = Vec::new();
+    let mut plain = String::new();
+    let mut rest = s;
+    while let Some(c) = rest.chars().next() {
+        let level = match c {
+            '^' => 1,
+            '_' => -1,
+            _ => 0,
+        };
+        if level != 0 && rest[1..].starts_with('{') {
+            if let Some(end) = rest[2..].find('}') {
+                if !plain.is_empty() {
+                    out.push(Run {
+                        text: std::mem::take(&mut plain),
+                        level: 0,
+                    });
+                }
+                out.push(Run {
+                    text: rest[2..2 + end].to_string(),
+                    level,
+                });
+                rest = &rest[3 + end..];
+                continue;
+            }
+        }
+        plain.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    if !plain.is_empty() {
+        out.push(Run {
+            text: plain,
+            level: 0,
+        });
+    }
+    out
+}
+
+fn run_size(size: f64, level: i8) -> f64 {
+    if level == 0 {
+        size
+    } else {
+        SCRIPT_SCALE * size
+    }
+}
+
+fn run_shift(size: f64, level: i8) -> f64 {
+    match level.signum() {
+        1 => SUP_SHIFT * size,
+        -1 => SUB_SHIFT * size,
+        _ => 0.0,
+    }
+}
+
+/// Advance width of plain text at `size` [px] (glyph advances and kerning).
+fn plain_width(s: &str, size: f64) -> f64 {
+    if s.is_empty() {
+        return 0.0;
+    }
+    font_desc(size).box_size(s).map_or(0.0, |(w, _)| w as f64)
+}
+
+/// Width of text with sub- and superscripts at `size` [px].
+fn text_width(s: &str, size: f64) -> f64 {
+    runs(s)
+        .iter()
+        .map(|r| plain_width(&r.text, run_size(size, r.level)))
+        .sum()
+}
 
 // ---------------------------------------------------------------------------
 // Raster image and PNG output
@@ -113,11 +254,11 @@ impl Image {
     /// Image filled with `bg`.
     pub fn new(width: u32, height: u32, bg: Rgb) -> Self {
         let n = width as usize * height as usize;
-        let mut rgb = Vec::with_capacity(3 * n);
-        for _ in 0..n {
-            rgb.extend_from_slice(&bg);
+        Self {
+            width,
+            height,
+            rgb: bg.repeat(n),
         }
-        Self { width, height, rgb }
     }
 
     /// Pixel at `(x, y)` (None outside).
@@ -128,23 +269,6 @@ impl Image {
         } else {
             None
         }
-    }
-
-    /// Blends `c` with coverage `a ∈ [0, 1]` into pixel `(x, y)`.
-    fn blend(&mut self, x: i64, y: i64, c: Rgb, a: f64) {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 || a <= 0.0 {
-            return;
-        }
-        let a = a.min(1.0);
-        let i = 3 * (y as usize * self.width as usize + x as usize);
-        for (dst, &src) in self.rgb[i..i + 3].iter_mut().zip(&c) {
-            let p = *dst as f64;
-            *dst = (p + (src as f64 - p) * a).round().clamp(0.0, 255.0) as u8;
-        }
-    }
-
-    fn set(&mut self, x: i64, y: i64, c: Rgb) {
-        self.blend(x, y, c, 1.0);
     }
 
     /// Encodes the image as PNG into memory.
@@ -238,7 +362,8 @@ enum Anchor {
 
 #[derive(Clone, Debug)]
 enum Prim {
-    /// Filled and/or outlined axis-aligned rectangle.
+    /// Filled and/or outlined axis-aligned rectangle (fill covers pixels
+    /// `x0..x1`, the outline pixels `x0` and `x1`).
     Rect {
         r: Rect,
         fill: Option<Rgb>,
@@ -251,42 +376,21 @@ enum Prim {
         width: f64,
         clip: Option<Rect>,
     },
-    /// Text; `(x, y)` is the anchor point on the top edge (horizontal) or,
-    /// for vertical text (reading upwards), on the left edge.
+    /// Text of `size` px; `(x, y)` is the anchor point on the top edge of
+    /// the line box (horizontal) or, for vertical text (reading upwards), on
+    /// its left edge.
     Text {
         x: f64,
         y: f64,
         text: String,
         colour: Rgb,
-        scale: u32,
+        size: f64,
         anchor: Anchor,
         vertical: bool,
     },
     /// Embedded raster placed at `r` (sizes must match).
     Raster { r: Rect, img: Image },
 }
-
-fn text_width(s: &str, scale: u32) -> f64 {
-    s.chars().count() as f64 * GLYPH * scale as f64
-}
-
-fn glyph(c: char) -> [u8; 8] {
-    use font8x8::UnicodeFonts;
-    let c = match c {
-        '\u{2212}' | '\u{2013}' => '-',
-        c => c,
-    };
-    font8x8::BASIC_FONTS
-        .get(c)
-        .or_else(|| font8x8::LATIN_FONTS.get(c))
-        .or_else(|| font8x8::GREEK_FONTS.get(c))
-        .or_else(|| font8x8::BASIC_FONTS.get('?'))
-        .unwrap_or([0; 8])
-}
-
-// ---------------------------------------------------------------------------
-// Rasteriser
-// ---------------------------------------------------------------------------
 
 /// Liang–Barsky clip of segment `p→q` to `r`.
 fn clip_segment(p: (f64, f64), q: (f64, f64), r: &Rect) -> Option<((f64, f64), (f64, f64))> {
@@ -321,183 +425,129 @@ fn clip_segment(p: (f64, f64), q: (f64, f64), r: &Rect) -> Option<((f64, f64), (
     ))
 }
 
-/// Coverage accumulator for one polyline (max over segments, so joints do
-/// not darken).
-struct Coverage {
-    w: usize,
-    h: usize,
-    a: Vec<f32>,
-    bbox: (usize, usize, usize, usize),
-}
-
-impl Coverage {
-    fn new(w: usize, h: usize) -> Self {
-        Self {
-            w,
-            h,
-            a: vec![0.0; w * h],
-            bbox: (usize::MAX, usize::MAX, 0, 0),
-        }
+/// Pieces of a polyline inside `clip`, in backend (integer pixel)
+/// coordinates, repeated points dropped.
+fn clipped_runs(pts: &[(f64, f64)], clip: &Rect) -> Vec<Vec<(i32, i32)>> {
+    let px = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    let mut out: Vec<Vec<(i32, i32)>> = Vec::new();
+    let mut open = false;
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    if pts.len() == 1 && finite(&pts[0]) {
+        return vec![vec![px(pts[0])]];
     }
-
-    fn put(&mut self, x: i64, y: i64, v: f64, clip: &Rect) {
-        if v <= 0.0 || x < 0 || y < 0 || x >= self.w as i64 || y >= self.h as i64 {
-            return;
+    for s in pts.windows(2) {
+        let (a, b) = (s[0], s[1]);
+        if !(finite(&a) && finite(&b)) {
+            open = false;
+            continue;
         }
-        let (xc, yc) = (x as f64 + 0.5, y as f64 + 0.5);
-        if xc < clip.x0 || xc > clip.x1 || yc < clip.y0 || yc > clip.y1 {
-            return;
-        }
-        let (xu, yu) = (x as usize, y as usize);
-        let i = yu * self.w + xu;
-        let v = v.min(1.0) as f32;
-        if v > self.a[i] {
-            self.a[i] = v;
-        }
-        let b = &mut self.bbox;
-        b.0 = b.0.min(xu);
-        b.1 = b.1.min(yu);
-        b.2 = b.2.max(xu);
-        b.3 = b.3.max(yu);
-    }
-
-    /// Anti-aliased thick segment: pixels within `hw + 0.5` of the segment,
-    /// coverage `hw + 0.5 − distance`.
-    fn segment(&mut self, p: (f64, f64), q: (f64, f64), hw: f64, clip: &Rect) {
-        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
-        let len2 = dx * dx + dy * dy;
-        let reach = hw + 1.0;
-        let dist = |x: f64, y: f64| {
-            let t = if len2 > 0.0 {
-                (((x - p.0) * dx + (y - p.1) * dy) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let (cx, cy) = (p.0 + t * dx, p.1 + t * dy);
-            ((x - cx).powi(2) + (y - cy).powi(2)).sqrt()
+        let Some((ca, cb)) = clip_segment(a, b, clip) else {
+            open = false;
+            continue;
         };
-        if dx.abs() >= dy.abs() {
-            let (xa, xb) = (p.0.min(q.0) - reach, p.0.max(q.0) + reach);
-            let slope = if dx != 0.0 { dy / dx } else { 0.0 };
-            let half = reach * (1.0 + slope * slope).sqrt() + 1.0;
-            for xi in xa.floor() as i64..=xb.ceil() as i64 {
-                let xc = xi as f64 + 0.5;
-                let xt = xc.clamp(p.0.min(q.0), p.0.max(q.0));
-                let yc = if dx != 0.0 {
-                    p.1 + (xt - p.0) * slope
-                } else {
-                    p.1
-                };
-                for yi in (yc - half).floor() as i64..=(yc + half).ceil() as i64 {
-                    let d = dist(xc, yi as f64 + 0.5);
-                    self.put(xi, yi, hw + 0.5 - d, clip);
-                }
-            }
-        } else {
-            let (ya, yb) = (p.1.min(q.1) - reach, p.1.max(q.1) + reach);
-            let slope = dx / dy;
-            let half = reach * (1.0 + slope * slope).sqrt() + 1.0;
-            for yi in ya.floor() as i64..=yb.ceil() as i64 {
-                let yc = yi as f64 + 0.5;
-                let yt = yc.clamp(p.1.min(q.1), p.1.max(q.1));
-                let xc = p.0 + (yt - p.1) * slope;
-                for xi in (xc - half).floor() as i64..=(xc + half).ceil() as i64 {
-                    let d = dist(xi as f64 + 0.5, yc);
-                    self.put(xi, yi, hw + 0.5 - d, clip);
-                }
-            }
+        if !open || ca != a {
+            out.push(vec![px(ca)]);
         }
+        let run = out.last_mut().expect("run started");
+        if run.last() != Some(&px(cb)) {
+            run.push(px(cb));
+        }
+        // The run continues only if the segment was not cut at its end.
+        open = cb == b;
     }
-
-    fn composite(&self, img: &mut Image, c: Rgb) {
-        let (x0, y0, x1, y1) = self.bbox;
-        if x0 > x1 || y0 > y1 {
-            return;
-        }
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let a = self.a[y * self.w + x];
-                if a > 0.0 {
-                    img.blend(x as i64, y as i64, c, a as f64);
-                }
-            }
-        }
-    }
+    out
 }
 
-/// Text placement and style.
-struct TextStyle {
+/// Which backend the primitives go to (the two place text baselines
+/// differently: `plotters`' bitmap text has its baseline at half the size
+/// below the anchor, SVG text at 0.76 em with a font size of size/1.24).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Target {
+    Bitmap,
+    Svg,
+}
+
+fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+fn paint_text<DB: DrawingBackend>(
+    db: &mut DB,
+    target: Target,
+    (x, y): (f64, f64),
+    text: &str,
     colour: Rgb,
-    scale: u32,
+    size: f64,
     anchor: Anchor,
     vertical: bool,
-}
-
-fn draw_text(img: &mut Image, x: f64, y: f64, s: &str, st: &TextStyle) {
-    let (c, scale, anchor, vertical) = (st.colour, st.scale, st.anchor, st.vertical);
-    let w = text_width(s, scale);
-    let off = match anchor {
+) -> Result<(), PlotError> {
+    let runs = runs(text);
+    let widths: Vec<f64> = runs
+        .iter()
+        .map(|r| plain_width(&r.text, run_size(size, r.level)))
+        .collect();
+    let total: f64 = widths.iter().sum();
+    let mut along = match anchor {
         Anchor::Start => 0.0,
-        Anchor::Middle => w / 2.0,
-        Anchor::End => w,
+        Anchor::Middle => -total / 2.0,
+        Anchor::End => -total,
     };
-    let sc = scale as i64;
-    let (x, y) = (x.round() as i64, y.round() as i64);
-    let off = off.round() as i64;
-    for (ci, ch) in s.chars().enumerate() {
-        let g = glyph(ch);
-        for (row, bits) in g.iter().enumerate() {
-            for col in 0..8 {
-                if bits & (1 << col) == 0 {
-                    continue;
-                }
-                for dy in 0..sc {
-                    for dx in 0..sc {
-                        // Glyph-local pixel (u along the text, v across it).
-                        let u = ci as i64 * 8 * sc + col as i64 * sc + dx - off;
-                        let v = row as i64 * sc + dy;
-                        if vertical {
-                            // Reading upwards: along-text goes to −y.
-                            img.set(x + v, y - u, c);
-                        } else {
-                            img.set(x + u, y + v, c);
-                        }
-                    }
-                }
-            }
-        }
+    let colour = rgb(colour);
+    for (r, w) in runs.iter().zip(widths) {
+        let s = run_size(size, r.level);
+        // Baseline across the text direction, from the top edge of the box.
+        let baseline = ASCENT * size + run_shift(size, r.level);
+        let (draw_size, base_in_box) = match target {
+            Target::Bitmap => (s, 0.5 * s),
+            // Same em as the bitmap text: font-size = size/1.24 = EM·s.
+            Target::Svg => (EM * s * 1.24, 0.76 * EM * s),
+        };
+        let across = baseline - base_in_box;
+        let (pos, trans) = if vertical {
+            ((x + across, y - along), FontTransform::Rotate270)
+        } else {
+            ((x + along, y + across), FontTransform::None)
+        };
+        let style = TextStyle {
+            font: font_desc(draw_size).transform(trans),
+            color: colour.to_backend_color(),
+            pos: Pos::new(HPos::Left, VPos::Top),
+        };
+        db.draw_text(
+            &r.text,
+            &style,
+            (pos.0.round() as i32, pos.1.round() as i32),
+        )
+        .map_err(draw_err)?;
+        along += w;
     }
+    Ok(())
 }
 
-fn rasterise(prims: &[Prim], w: u32, h: u32) -> Image {
-    let mut img = Image::new(w, h, WHITE);
+/// Draws the primitives in order; rasters only on the bitmap target (the
+/// SVG writer embeds them itself).
+fn paint<DB: DrawingBackend>(db: &mut DB, prims: &[Prim], target: Target) -> Result<(), PlotError> {
+    let (w, h) = db.get_size();
     let full = Rect {
         x0: 0.0,
         y0: 0.0,
         x1: w as f64,
         y1: h as f64,
     };
+    let rx = |v: f64| v.round() as i32;
     for p in prims {
         match p {
             Prim::Rect { r, fill, stroke } => {
-                let (x0, y0) = (r.x0.round() as i64, r.y0.round() as i64);
-                let (x1, y1) = (r.x1.round() as i64, r.y1.round() as i64);
+                let (x0, y0, x1, y1) = (rx(r.x0), rx(r.y0), rx(r.x1), rx(r.y1));
                 if let Some(c) = fill {
-                    for y in y0..y1 {
-                        for x in x0..x1 {
-                            img.set(x, y, *c);
-                        }
-                    }
+                    // Bitmap fills are inclusive of the corner pixel.
+                    let k = if target == Target::Bitmap { 1 } else { 0 };
+                    db.draw_rect((x0, y0), (x1 - k, y1 - k), &rgb(*c).filled(), true)
+                        .map_err(draw_err)?;
                 }
                 if let Some(c) = stroke {
-                    for x in x0..=x1 {
-                        img.set(x, y0, *c);
-                        img.set(x, y1, *c);
-                    }
-                    for y in y0..=y1 {
-                        img.set(x0, y, *c);
-                        img.set(x1, y, *c);
-                    }
+                    db.draw_rect((x0, y0), (x1, y1), &rgb(*c).stroke_width(1), false)
+                        .map_err(draw_err)?;
                 }
             }
             Prim::Line {
@@ -506,218 +556,118 @@ fn rasterise(prims: &[Prim], w: u32, h: u32) -> Image {
                 width,
                 clip,
             } => {
-                let clip = clip.unwrap_or(full);
-                let mut cov = Coverage::new(w as usize, h as usize);
-                let pad = width + 2.0;
-                let big = Rect {
-                    x0: clip.x0 - pad,
-                    y0: clip.y0 - pad,
-                    x1: clip.x1 + pad,
-                    y1: clip.y1 + pad,
+                let style = ShapeStyle {
+                    color: rgb(*colour).to_rgba(),
+                    filled: false,
+                    stroke_width: (width.round() as u32).max(1),
                 };
-                for s in pts.windows(2) {
-                    let (a, b) = (s[0], s[1]);
-                    if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
-                        continue;
-                    }
-                    if let Some((a, b)) = clip_segment(a, b, &big) {
-                        cov.segment(a, b, width / 2.0, &clip);
+                for run in clipped_runs(pts, &clip.unwrap_or(full)) {
+                    if run.len() == 1 {
+                        db.draw_pixel(run[0], style.color.to_backend_color())
+                            .map_err(draw_err)?;
+                    } else if style.stroke_width == 1 || target == Target::Svg {
+                        db.draw_path(run, &style).map_err(draw_err)?;
+                    } else {
+                        // Wide bitmap lines segment by segment: plotters
+                        // fills a wide path as one polygon, which leaves
+                        // holes where a dense curve folds back on itself.
+                        for s in run.windows(2) {
+                            db.draw_line(s[0], s[1], &style).map_err(draw_err)?;
+                        }
                     }
                 }
-                if pts.len() == 1 && pts[0].0.is_finite() && pts[0].1.is_finite() {
-                    cov.segment(pts[0], pts[0], width / 2.0 + 0.5, &clip);
-                }
-                cov.composite(&mut img, *colour);
             }
             Prim::Text {
                 x,
                 y,
                 text,
                 colour,
-                scale,
+                size,
                 anchor,
                 vertical,
-            } => {
-                let st = TextStyle {
-                    colour: *colour,
-                    scale: *scale,
-                    anchor: *anchor,
-                    vertical: *vertical,
-                };
-                draw_text(&mut img, *x, *y, text, &st);
-            }
-            Prim::Raster { r, img: src } => {
-                let (x0, y0) = (r.x0.round() as i64, r.y0.round() as i64);
-                for y in 0..src.height {
-                    for x in 0..src.width {
-                        if let Some(c) = src.pixel(x, y) {
-                            img.set(x0 + x as i64, y0 + y as i64, c);
-                        }
-                    }
+            } => paint_text(
+                db,
+                target,
+                (*x, *y),
+                text,
+                *colour,
+                *size,
+                *anchor,
+                *vertical,
+            )?,
+            Prim::Raster { r, img } => {
+                if target == Target::Bitmap {
+                    db.blit_bitmap((rx(r.x0), rx(r.y0)), (img.width, img.height), &img.rgb)
+                        .map_err(draw_err)?;
                 }
             }
         }
     }
-    img
+    Ok(())
 }
 
-// ---------------------------------------------------------------------------
-// SVG writer
-// ---------------------------------------------------------------------------
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn hex(c: Rgb) -> String {
-    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
-}
-
-fn base64(data: &[u8]) -> String {
-    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(data.len().div_ceil(3) * 4);
-    for ch in data.chunks(3) {
-        let b = [ch[0], *ch.get(1).unwrap_or(&0), *ch.get(2).unwrap_or(&0)];
-        let n = ((b[0] as u32) << 16) | ((b[1] as u32) << 8) | b[2] as u32;
-        out.push(T[(n >> 18) as usize & 63] as char);
-        out.push(T[(n >> 12) as usize & 63] as char);
-        out.push(if ch.len() > 1 {
-            T[(n >> 6) as usize & 63] as char
-        } else {
-            '='
-        });
-        out.push(if ch.len() > 2 {
-            T[n as usize & 63] as char
-        } else {
-            '='
-        });
+fn rasterise(prims: &[Prim], w: u32, h: u32) -> Result<Image, PlotError> {
+    font()?;
+    let mut img = Image::new(w, h, WHITE);
+    {
+        let mut db = BitMapBackend::with_buffer(&mut img.rgb, (w, h));
+        paint(&mut db, prims, Target::Bitmap)?;
+        db.present().map_err(draw_err)?;
     }
-    out
+    Ok(img)
 }
 
 fn to_svg(prims: &[Prim], w: u32, h: u32) -> Result<String, PlotError> {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    let mut clip_ids: Vec<Rect> = Vec::new();
+    use base64::Engine as _;
+    font()?;
+    let mut doc = String::new();
+    {
+        let mut db = SVGBackend::with_string(&mut doc, (w, h));
+        paint(&mut db, prims, Target::Svg)?;
+        db.present().map_err(draw_err)?;
+    }
+    // Background and rasters go first, under everything plotters drew (the
+    // rasters are the bottom layer of every plot here).
+    let mut under = format!("\n<rect width=\"{w}\" height=\"{h}\" fill=\"#FFFFFF\"/>");
     for p in prims {
-        match p {
-            Prim::Rect { r, fill, stroke } => {
-                // Raster strokes cover pixels x0 and x1: centre the SVG stroke
-                // on those pixels.
-                let off = if stroke.is_some() { 0.5 } else { 0.0 };
-                let _ = writeln!(
-                    s,
-                    r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}" stroke="{}"/>"#,
-                    r.x0 + off,
-                    r.y0 + off,
-                    r.w(),
-                    r.h(),
-                    fill.map_or("none".into(), hex),
-                    stroke.map_or("none".into(), hex)
-                );
-            }
-            Prim::Line {
-                pts,
-                colour,
-                width,
-                clip,
-            } => {
-                let clip_attr = if let Some(c) = clip {
-                    let id = match clip_ids.iter().position(|r| r == c) {
-                        Some(i) => i,
-                        None => {
-                            clip_ids.push(*c);
-                            let i = clip_ids.len() - 1;
-                            let _ = writeln!(
-                                s,
-                                r#"<clipPath id="c{i}"><rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}"/></clipPath>"#,
-                                c.x0,
-                                c.y0,
-                                c.w(),
-                                c.h()
-                            );
-                            i
-                        }
-                    };
-                    format!(r#" clip-path="url(#c{id})""#)
-                } else {
-                    String::new()
-                };
-                for run in pts.split(|p| !(p.0.is_finite() && p.1.is_finite())) {
-                    if run.is_empty() {
-                        continue;
-                    }
-                    let mut d = String::new();
-                    for (x, y) in run {
-                        let _ = write!(d, "{x:.2},{y:.2} ");
-                    }
-                    let _ = writeln!(
-                        s,
-                        r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="{width}" stroke-linejoin="round"{clip_attr}/>"#,
-                        d.trim_end(),
-                        hex(*colour)
-                    );
-                }
-            }
-            Prim::Text {
-                x,
-                y,
-                text,
-                colour,
-                scale,
-                anchor,
-                vertical,
-            } => {
-                let size = GLYPH * *scale as f64 / 0.6;
-                let anchor = match anchor {
-                    Anchor::Start => "start",
-                    Anchor::Middle => "middle",
-                    Anchor::End => "end",
-                };
-                // Baseline about 7/8 of the glyph box below its top edge.
-                let base = 0.875 * GLYPH * *scale as f64;
-                let t = xml_escape(text);
-                if *vertical {
-                    let _ = writeln!(
-                        s,
-                        r#"<text transform="translate({:.1},{:.1}) rotate(-90)" y="{base:.1}" font-family="monospace" font-size="{size:.1}" text-anchor="{anchor}" fill="{}">{t}</text>"#,
-                        x,
-                        y,
-                        hex(*colour)
-                    );
-                } else {
-                    let _ = writeln!(
-                        s,
-                        r#"<text x="{:.1}" y="{:.1}" font-family="monospace" font-size="{size:.1}" text-anchor="{anchor}" fill="{}">{t}</text>"#,
-                        x,
-                        y + base,
-                        hex(*colour)
-                    );
-                }
-            }
-            Prim::Raster { r, img } => {
-                let png = img.encode_png()?;
-                let _ = writeln!(
-                    s,
-                    r#"<image x="{:.1}" y="{:.1}" width="{}" height="{}" preserveAspectRatio="none" style="image-rendering:pixelated" href="data:image/png;base64,{}"/>"#,
-                    r.x0,
-                    r.y0,
-                    img.width,
-                    img.height,
-                    base64(&png)
-                );
-            }
+        if let Prim::Raster { r, img } = p {
+            let data = base64::engine::general_purpose::STANDARD.encode(img.encode_png()?);
+            under.push_str(&format!(
+                "\n<image x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" href=\"data:image/png;base64,{data}\"/>",
+                r.x0.round(),
+                r.y0.round(),
+                img.width,
+                img.height
+            ));
         }
     }
-    s.push_str("</svg>\n");
-    Ok(s)
+    let at = doc
+        .find("<svg")
+        .and_then(|i| doc[i..].find('>').map(|j| i + j + 1))
+        .ok_or_else(|| PlotError::Draw("SVG backend wrote no <svg> element".into()))?;
+    doc.insert_str(at, &under);
+    Ok(inline_text(&doc))
+}
+
+/// Puts the content of each `<text>` element on the element's line
+/// (`plotters` writes it on lines of its own; SVG collapses that white space
+/// anyway), so the document reads `<text …>10</text>`.
+fn inline_text(doc: &str) -> String {
+    let mut out = String::with_capacity(doc.len());
+    let mut rest = doc;
+    while let Some(i) = rest.find("<text") {
+        let Some(j) = rest[i..].find('>').map(|j| i + j + 1) else {
+            break;
+        };
+        let Some(k) = rest[j..].find("</text>").map(|k| j + k) else {
+            break;
+        };
+        out.push_str(&rest[..j]);
+        out.push_str(rest[j..k].trim_matches('\n'));
+        rest = &rest[k..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn write_text_file(path: &Path, text: &str) -> Result<(), PlotError> {
@@ -795,9 +745,9 @@ fn format_decade(k: i32, mant: f64) -> String {
         let dec = (-k).max(0) as usize;
         format!("{v:.dec$}")
     } else if mant == 1.0 {
-        format!("1e{k}")
+        format!("10^{{{k}}}")
     } else {
-        format!("{mant}e{k}")
+        format!("{mant}·10^{{{k}}}")
     }
 }
 
@@ -812,9 +762,14 @@ fn linear_ticks(lo: f64, hi: f64, target: f64) -> (Vec<Tick>, f64) {
         };
         return (vec![t(lo), t(hi)], hi - lo);
     }
+    (ticks_with_step(lo, hi, step), step)
+}
+
+/// Ticks at the multiples of `step` in `[lo, hi]`.
+fn ticks_with_step(lo: f64, hi: f64, step: f64) -> Vec<Tick> {
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
-    let ticks = (first..=last)
+    (first..=last)
         .map(|i| {
             let v = i as f64 * step;
             Tick {
@@ -823,8 +778,7 @@ fn linear_ticks(lo: f64, hi: f64, target: f64) -> (Vec<Tick>, f64) {
                 major: true,
             }
         })
-        .collect();
-    (ticks, step)
+        .collect()
 }
 
 fn log_ticks(lo: f64, hi: f64) -> Vec<Tick> {
@@ -915,7 +869,10 @@ fn thin_labels(ticks: &mut [Tick], scale: &Scale, size_of: impl Fn(&str) -> f64,
 /// Draws frame, grid, ticks and tick labels of one plot area.
 struct AxesStyle {
     grid: bool,
-    tick_scale: u32,
+    /// Tick label size [px].
+    tick_px: f64,
+    /// Label the x ticks (false on an upper panel sharing its x axis).
+    x_labels: bool,
 }
 
 fn draw_axes(
@@ -927,7 +884,7 @@ fn draw_axes(
     yt: &[Tick],
     style: &AxesStyle,
 ) {
-    let ts = style.tick_scale;
+    let ts = style.tick_px;
     if style.grid {
         for t in xt {
             let x = xs.map(t.v).round() + 0.5;
@@ -971,13 +928,13 @@ fn draw_axes(
             width: 1.0,
             clip: None,
         });
-        if let Some(l) = &t.label {
+        if let (Some(l), true) = (&t.label, style.x_labels) {
             prims.push(Prim::Text {
                 x,
                 y: area.y1 + 9.0,
                 text: l.clone(),
                 colour: AXIS,
-                scale: ts,
+                size: ts,
                 anchor: Anchor::Middle,
                 vertical: false,
             });
@@ -999,10 +956,10 @@ fn draw_axes(
         if let Some(l) = &t.label {
             prims.push(Prim::Text {
                 x: area.x0 - 9.0,
-                y: y - GLYPH * ts as f64 / 2.0,
+                y: y - ts / 2.0,
                 text: l.clone(),
                 colour: AXIS,
-                scale: ts,
+                size: ts,
                 anchor: Anchor::End,
                 vertical: false,
             });
@@ -1023,11 +980,11 @@ fn frame(area: Rect) -> Prim {
     }
 }
 
-fn max_label_width(ticks: &[Tick], scale: u32) -> f64 {
+fn max_label_width(ticks: &[Tick], size: f64) -> f64 {
     ticks
         .iter()
         .filter_map(|t| t.label.as_deref())
-        .map(|l| text_width(l, scale))
+        .map(|l| text_width(l, size))
         .fold(0.0, f64::max)
 }
 
@@ -1099,6 +1056,75 @@ pub struct LinePlot {
     pub height: u32,
     /// Curve width [px].
     pub line_width: f64,
+    /// A second panel below, sharing the x axis (default: none).
+    pub lower: Option<Panel>,
+}
+
+/// A panel below the main one of a [`LinePlot`], sharing its x axis (for
+/// example the phase of an FRF under its magnitude). Its curves take the
+/// palette colours in order, like the main panel's, so the n-th curve of
+/// both panels has the same colour; it has no legend of its own.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panel {
+    /// y-axis label.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// Fixed y limits (default: padded data range).
+    pub y_range: Option<(f64, f64)>,
+    /// Fixed y tick step (default: automatic).
+    pub y_step: Option<f64>,
+    /// A curve breaks where consecutive ordinates differ by more than this
+    /// (a wrapped phase jumping by 360°).
+    pub break_above: Option<f64>,
+    /// Share of the plotting height given to this panel, in [0.1, 0.9].
+    pub share: f64,
+}
+
+impl Panel {
+    /// Empty panel with linear axes, a third of the height.
+    pub fn new(y_label: impl Into<String>) -> Self {
+        Self {
+            y_label: y_label.into(),
+            series: Vec::new(),
+            y_range: None,
+            y_step: None,
+            break_above: None,
+            share: 0.35,
+        }
+    }
+
+    /// Phase panel: −180° to 180° with ticks every 90°, curves broken at
+    /// wrap-around jumps.
+    pub fn phase_deg() -> Self {
+        Self {
+            y_range: Some((-180.0, 180.0)),
+            y_step: Some(90.0),
+            break_above: Some(180.0),
+            ..Self::new("Phase [°]")
+        }
+    }
+
+    /// Adds a curve (builder form).
+    pub fn series(mut self, name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        self.series.push(Series::new(name, x, y));
+        self
+    }
+
+    /// Adds a curve.
+    pub fn push(&mut self, s: Series) {
+        self.series.push(s);
+    }
+}
+
+/// One panel's view for the layout (the main panel or the lower one).
+struct PanelView<'a> {
+    y_label: &'a str,
+    series: &'a [Series],
+    y_log: bool,
+    y_range: Option<(f64, f64)>,
+    y_step: Option<f64>,
+    break_above: Option<f64>,
 }
 
 impl LinePlot {
@@ -1121,7 +1147,14 @@ impl LinePlot {
             width: 960,
             height: 600,
             line_width: 1.6,
+            lower: None,
         }
+    }
+
+    /// Adds a panel below the main one, sharing the x axis.
+    pub fn panel(mut self, p: Panel) -> Self {
+        self.lower = Some(p);
+        self
     }
 
     /// Logarithmic x axis.
@@ -1182,7 +1215,37 @@ impl LinePlot {
         Ok(())
     }
 
-    fn layout(&self) -> Result<Vec<Prim>, PlotError> {
+    /// The main panel and the lower one (if any).
+    fn panels(&self) -> Vec<PanelView<'_>> {
+        let mut v = vec![PanelView {
+            y_label: &self.y_label,
+            series: &self.series,
+            y_log: self.y_log,
+            y_range: self.y_range,
+            y_step: None,
+            break_above: None,
+        }];
+        if let Some(p) = &self.lower {
+            v.push(PanelView {
+                y_label: &p.y_label,
+                series: &p.series,
+                y_log: false,
+                y_range: p.y_range,
+                y_step: p.y_step,
+                break_above: p.break_above,
+            });
+        }
+        v
+    }
+
+    fn usable(&self, y_log: bool, s: &Series, i: usize) -> bool {
+        s.x[i].is_finite()
+            && s.y[i].is_finite()
+            && (!self.x_log || s.x[i] > 0.0)
+            && (!y_log || s.y[i] > 0.0)
+    }
+
+    fn validate(&self) -> Result<(), PlotError> {
         if self.width < 200 || self.height < 150 || self.width > MAX_SIDE || self.height > MAX_SIDE
         {
             return Err(invalid(
@@ -1199,155 +1262,263 @@ impl LinePlot {
                 "nothing to plot: add at least one series",
             ));
         }
-        for s in &self.series {
-            if s.x.len() != s.y.len() {
+        if let Some(p) = &self.lower {
+            if !(0.1..=0.9).contains(&p.share) {
                 return Err(invalid(
-                    "series",
-                    format!(
-                        "`{}` has {} x but {} y values",
-                        s.name,
-                        s.x.len(),
-                        s.y.len()
-                    ),
+                    "panel.share",
+                    format!("must lie in [0.1, 0.9], got {}", p.share),
                 ));
             }
+            if p.y_step.is_some_and(|s| !(s.is_finite() && s > 0.0)) {
+                return Err(invalid("panel.y_step", "must be finite and > 0"));
+            }
         }
-        let usable = |s: &Series, i: usize| {
-            s.x[i].is_finite()
-                && s.y[i].is_finite()
-                && (!self.x_log || s.x[i] > 0.0)
-                && (!self.y_log || s.y[i] > 0.0)
-        };
-        let xs_data = self.series.iter().flat_map(|s| {
-            (0..s.x.len())
-                .filter(move |&i| usable(s, i))
-                .map(move |i| s.x[i])
-        });
-        let x_ext = finite_extent(xs_data, self.x_log);
-        let ys_data = self.series.iter().flat_map(|s| {
-            (0..s.y.len())
-                .filter(move |&i| usable(s, i))
-                .map(move |i| s.y[i])
-        });
-        let y_ext = finite_extent(ys_data, self.y_log);
-        let (Some(x_ext), Some(y_ext)) = (x_ext, y_ext) else {
+        for panel in self.panels() {
+            for s in panel.series {
+                if s.x.len() != s.y.len() {
+                    return Err(invalid(
+                        "series",
+                        format!(
+                            "`{}` has {} x but {} y values",
+                            s.name,
+                            s.x.len(),
+                            s.y.len()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// x limits: fixed, or the range of the usable points of all panels.
+    fn x_limits(&self) -> Result<(f64, f64), PlotError> {
+        let mut ext: Option<(f64, f64)> = None;
+        for p in self.panels() {
+            let xs = p.series.iter().flat_map(|s| {
+                (0..s.x.len())
+                    .filter(move |&i| self.usable(p.y_log, s, i))
+                    .map(move |i| s.x[i])
+            });
+            if let Some((a, b)) = finite_extent(xs, self.x_log) {
+                ext = Some(ext.map_or((a, b), |(c, d)| (a.min(c), b.max(d))));
+            }
+        }
+        let Some(x_ext) = ext else {
             return Err(invalid(
                 "series",
                 "no finite (and, on log axes, positive) points to plot",
             ));
         };
-        let (w, h) = (self.width as f64, self.height as f64);
-        let ts = 1u32; // tick labels
-        let ls = 1u32; // axis labels
-        let title_scale = if text_width(&self.title, 2) <= w - 40.0 {
-            2
-        } else {
-            1
-        };
-        let top = 12.0 + GLYPH * title_scale as f64 + 14.0;
-        let bottom_pad = 9.0 + GLYPH * ts as f64 + 10.0 + GLYPH * ls as f64 + 12.0;
-        let plot_h = h - top - bottom_pad;
-
-        // x limits
-        let x_range = match self.x_range {
+        Ok(match self.x_range {
             Some(r) => {
                 Self::check_range("x_range", r, self.x_log)?;
                 r
             }
             None if x_ext.1 > x_ext.0 => x_ext,
+            None if self.x_log => (x_ext.0 * 0.5, x_ext.1 * 2.0),
             None => {
-                let d = if self.x_log {
-                    x_ext.0 * 0.5
-                } else if x_ext.0 == 0.0 {
+                let d = if x_ext.0 == 0.0 {
                     1.0
                 } else {
                     0.1 * x_ext.0.abs()
                 };
-                if self.x_log {
-                    (x_ext.0 - d, x_ext.1 * 2.0)
-                } else {
-                    (x_ext.0 - d, x_ext.1 + d)
-                }
+                (x_ext.0 - d, x_ext.1 + d)
             }
-        };
-        // y limits and ticks
+        })
+    }
+
+    /// y limits and ticks of one panel of height `plot_h` [px].
+    fn y_axis(&self, p: &PanelView, plot_h: f64) -> Result<((f64, f64), Vec<Tick>), PlotError> {
+        let ys = p.series.iter().flat_map(|s| {
+            (0..s.y.len())
+                .filter(move |&i| self.usable(p.y_log, s, i))
+                .map(move |i| s.y[i])
+        });
+        let y_ext = finite_extent(ys, p.y_log);
         let y_target = (plot_h / 60.0).clamp(3.0, 10.0);
-        let y_range = match self.y_range {
-            Some(r) => {
-                Self::check_range("y_range", r, self.y_log)?;
+        let range = match (p.y_range, y_ext) {
+            (Some(r), _) => {
+                Self::check_range("y_range", r, p.y_log)?;
                 r
             }
-            None if self.y_log => {
-                let (a, b) = y_ext;
+            (None, None) => {
+                return Err(invalid(
+                    "series",
+                    format!(
+                        "panel `{}`: no finite (and, on log axes, positive) points to plot",
+                        p.y_label
+                    ),
+                ));
+            }
+            (None, Some((a, b))) if p.y_log => {
                 let (a, b) = if b > a { (a, b) } else { (a / 2.0, b * 2.0) };
                 (10f64.powf(a.log10().floor()), 10f64.powf(b.log10().ceil()))
             }
-            None => auto_linear_range(y_ext.0, y_ext.1, y_target),
+            (None, Some((a, b))) => auto_linear_range(a, b, y_target),
         };
-        let mut yt = if self.y_log {
-            log_ticks(y_range.0, y_range.1)
+        let ticks = if p.y_log {
+            log_ticks(range.0, range.1)
+        } else if let Some(step) = p.y_step {
+            ticks_with_step(range.0, range.1, step)
         } else {
-            linear_ticks(y_range.0, y_range.1, y_target).0
+            linear_ticks(range.0, range.1, y_target).0
         };
-        let left = 12.0 + GLYPH * ls as f64 + 10.0 + max_label_width(&yt, ts) + 10.0;
-        let right = 24.0;
-        let area = Rect {
-            x0: left.round(),
-            y0: top.round(),
-            x1: (w - right).round(),
-            y1: (top + plot_h).round(),
+        Ok((range, ticks))
+    }
+
+    fn layout(&self) -> Result<Vec<Prim>, PlotError> {
+        self.validate()?;
+        font()?;
+        let x_range = self.x_limits()?;
+        let (w, h) = (self.width as f64, self.height as f64);
+        let (ts, ls) = (TICK_PX, LABEL_PX);
+        let title_px = if text_width(&self.title, TITLE_PX) <= w - 40.0 {
+            TITLE_PX
+        } else {
+            LABEL_PX
         };
+        let top = 12.0 + title_px + 12.0;
+        let bottom_pad = 9.0 + ts + 10.0 + ls + 12.0;
+        let plot_h = h - top - bottom_pad;
+        let gap = 14.0;
+        let panels = self.panels();
+        // Heights of the panels, top to bottom.
+        let heights: Vec<f64> = match &self.lower {
+            Some(p) => {
+                let lh = ((plot_h - gap) * p.share).round();
+                vec![plot_h - gap - lh, lh]
+            }
+            None => vec![plot_h],
+        };
+        let mut axes = Vec::new();
+        for (p, &ph) in panels.iter().zip(&heights) {
+            axes.push(self.y_axis(p, ph)?);
+        }
+        let label_w = axes
+            .iter()
+            .map(|(_, t)| max_label_width(t, ts))
+            .fold(0.0, f64::max);
+        let left = (12.0 + ls + 10.0 + label_w + 10.0).round();
+        let right = (w - 24.0).round();
+        let mut y0 = top;
+        let areas: Vec<Rect> = heights
+            .iter()
+            .map(|&ph| {
+                let a = Rect {
+                    x0: left,
+                    y0: y0.round(),
+                    x1: right,
+                    y1: (y0 + ph).round(),
+                };
+                y0 += ph + gap;
+                a
+            })
+            .collect();
         let xs = Scale {
             lo: x_range.0,
             hi: x_range.1,
             log: self.x_log,
-            p0: area.x0,
-            p1: area.x1,
+            p0: left,
+            p1: right,
         };
-        let ys = Scale {
-            lo: y_range.0,
-            hi: y_range.1,
-            log: self.y_log,
-            p0: area.y1,
-            p1: area.y0,
-        };
-        let x_target = (area.w() / 90.0).clamp(3.0, 12.0);
+        let x_target = ((right - left) / 90.0).clamp(3.0, 12.0);
         let mut xt = if self.x_log {
             log_ticks(x_range.0, x_range.1)
         } else {
             linear_ticks(x_range.0, x_range.1, x_target).0
         };
         thin_labels(&mut xt, &xs, |l| text_width(l, ts), 10.0);
-        thin_labels(&mut yt, &ys, |_| GLYPH * ts as f64, 6.0);
 
         let mut prims = Vec::new();
-        draw_axes(
-            &mut prims,
-            area,
-            &xs,
-            &ys,
-            &xt,
-            &yt,
-            &AxesStyle {
-                grid: true,
-                tick_scale: ts,
-            },
-        );
-        // Curves
-        let mut auto_colour = 0usize;
         let mut legend_entries = Vec::new();
-        for s in &self.series {
+        let last = panels.len() - 1;
+        for (k, (p, ((y_range, mut yt), area))) in
+            panels.iter().zip(axes.into_iter().zip(&areas)).enumerate()
+        {
+            let ys = Scale {
+                lo: y_range.0,
+                hi: y_range.1,
+                log: p.y_log,
+                p0: area.y1,
+                p1: area.y0,
+            };
+            thin_labels(&mut yt, &ys, |_| ts, 6.0);
+            let style = AxesStyle {
+                grid: true,
+                tick_px: ts,
+                x_labels: k == last,
+            };
+            draw_axes(&mut prims, *area, &xs, &ys, &xt, &yt, &style);
+            let entries = self.curves(&mut prims, p, *area, &xs, &ys);
+            if k == 0 {
+                legend_entries = entries;
+            }
+            prims.push(frame(*area));
+            prims.push(Prim::Text {
+                x: 12.0,
+                y: (area.y0 + area.y1) / 2.0,
+                text: p.y_label.to_string(),
+                colour: BLACK,
+                size: ls,
+                anchor: Anchor::Middle,
+                vertical: true,
+            });
+        }
+        self.legend_box(&mut prims, areas[0], &legend_entries);
+        let (first, bottom) = (areas[0], areas[last]);
+        prims.push(Prim::Text {
+            x: (first.x0 + first.x1) / 2.0,
+            y: 12.0,
+            text: self.title.clone(),
+            colour: BLACK,
+            size: title_px,
+            anchor: Anchor::Middle,
+            vertical: false,
+        });
+        prims.push(Prim::Text {
+            x: (bottom.x0 + bottom.x1) / 2.0,
+            y: bottom.y1 + 9.0 + ts + 10.0,
+            text: self.x_label.clone(),
+            colour: BLACK,
+            size: ls,
+            anchor: Anchor::Middle,
+            vertical: false,
+        });
+        Ok(prims)
+    }
+
+    /// Curves of one panel; returns the legend entries.
+    fn curves(
+        &self,
+        prims: &mut Vec<Prim>,
+        p: &PanelView,
+        area: Rect,
+        xs: &Scale,
+        ys: &Scale,
+    ) -> Vec<(String, Rgb)> {
+        let mut auto_colour = 0usize;
+        let mut entries = Vec::new();
+        for s in p.series {
             let colour = s.colour.unwrap_or_else(|| {
                 let c = PALETTE[auto_colour % PALETTE.len()];
                 auto_colour += 1;
                 c
             });
-            let pts = reduce_points((0..s.x.len()).map(|i| {
-                if usable(s, i) {
+            let mut prev: Option<f64> = None;
+            let pts = reduce_points((0..s.x.len()).flat_map(|i| {
+                let jump = match (p.break_above, prev) {
+                    (Some(lim), Some(y0)) => (s.y[i] - y0).abs() > lim,
+                    _ => false,
+                };
+                prev = Some(s.y[i]).filter(|v| v.is_finite());
+                let brk = jump.then_some((f64::NAN, f64::NAN));
+                let pt = if self.usable(p.y_log, s, i) {
                     (xs.map(s.x[i]), ys.map(s.y[i]))
                 } else {
                     (f64::NAN, f64::NAN)
-                }
+                };
+                brk.into_iter().chain(std::iter::once(pt))
             }));
             prims.push(Prim::Line {
                 pts,
@@ -1356,95 +1527,70 @@ impl LinePlot {
                 clip: Some(area),
             });
             if !s.name.is_empty() {
-                legend_entries.push((s.name.clone(), colour));
+                entries.push((s.name.clone(), colour));
             }
         }
-        prims.push(frame(area));
-        // Legend
-        if self.legend != LegendPosition::Hidden && !legend_entries.is_empty() {
-            let row = GLYPH * ts as f64 + 8.0;
-            let swatch = 24.0;
-            let lw = 10.0
-                + swatch
-                + 8.0
-                + legend_entries
-                    .iter()
-                    .map(|(n, _)| text_width(n, ts))
-                    .fold(0.0, f64::max)
-                + 10.0;
-            let lh = 8.0 + row * legend_entries.len() as f64;
-            let (bx, by) = match self.legend {
-                LegendPosition::TopRight => (area.x1 - 10.0 - lw, area.y0 + 10.0),
-                LegendPosition::TopLeft => (area.x0 + 10.0, area.y0 + 10.0),
-                LegendPosition::BottomRight => (area.x1 - 10.0 - lw, area.y1 - 10.0 - lh),
-                LegendPosition::BottomLeft | LegendPosition::Hidden => {
-                    (area.x0 + 10.0, area.y1 - 10.0 - lh)
-                }
-            };
-            let (bx, by) = (bx.round(), by.round());
-            prims.push(Prim::Rect {
-                r: Rect {
-                    x0: bx,
-                    y0: by,
-                    x1: bx + lw,
-                    y1: by + lh,
-                },
-                fill: Some(WHITE),
-                stroke: Some([160, 160, 160]),
+        entries
+    }
+
+    fn legend_box(&self, prims: &mut Vec<Prim>, area: Rect, entries: &[(String, Rgb)]) {
+        if self.legend == LegendPosition::Hidden || entries.is_empty() {
+            return;
+        }
+        let ts = LABEL_PX;
+        let row = ts + 6.0;
+        let swatch = 24.0;
+        let lw = 10.0
+            + swatch
+            + 8.0
+            + entries
+                .iter()
+                .map(|(n, _)| text_width(n, ts))
+                .fold(0.0, f64::max)
+            + 10.0;
+        let lh = 8.0 + row * entries.len() as f64;
+        let (bx, by) = match self.legend {
+            LegendPosition::TopRight => (area.x1 - 10.0 - lw, area.y0 + 10.0),
+            LegendPosition::TopLeft => (area.x0 + 10.0, area.y0 + 10.0),
+            LegendPosition::BottomRight => (area.x1 - 10.0 - lw, area.y1 - 10.0 - lh),
+            LegendPosition::BottomLeft | LegendPosition::Hidden => {
+                (area.x0 + 10.0, area.y1 - 10.0 - lh)
+            }
+        };
+        let (bx, by) = (bx.round(), by.round());
+        prims.push(Prim::Rect {
+            r: Rect {
+                x0: bx,
+                y0: by,
+                x1: bx + lw.round(),
+                y1: by + lh.round(),
+            },
+            fill: Some(WHITE),
+            stroke: Some([160, 160, 160]),
+        });
+        for (i, (name, c)) in entries.iter().enumerate() {
+            let yc = by + 4.0 + row * (i as f64 + 0.5);
+            prims.push(Prim::Line {
+                pts: vec![(bx + 10.0, yc), (bx + 10.0 + swatch, yc)],
+                colour: *c,
+                width: 2.5,
+                clip: None,
             });
-            for (i, (name, c)) in legend_entries.iter().enumerate() {
-                let yc = by + 4.0 + row * (i as f64 + 0.5);
-                prims.push(Prim::Line {
-                    pts: vec![(bx + 10.0, yc), (bx + 10.0 + swatch, yc)],
-                    colour: *c,
-                    width: 2.5,
-                    clip: None,
-                });
-                prims.push(Prim::Text {
-                    x: bx + 10.0 + swatch + 8.0,
-                    y: (yc - GLYPH * ts as f64 / 2.0).round(),
-                    text: name.clone(),
-                    colour: BLACK,
-                    scale: ts,
-                    anchor: Anchor::Start,
-                    vertical: false,
-                });
-            }
+            prims.push(Prim::Text {
+                x: bx + 10.0 + swatch + 8.0,
+                y: (yc - ts / 2.0).round(),
+                text: name.clone(),
+                colour: BLACK,
+                size: ts,
+                anchor: Anchor::Start,
+                vertical: false,
+            });
         }
-        // Title and axis labels
-        prims.push(Prim::Text {
-            x: (area.x0 + area.x1) / 2.0,
-            y: 12.0,
-            text: self.title.clone(),
-            colour: BLACK,
-            scale: title_scale,
-            anchor: Anchor::Middle,
-            vertical: false,
-        });
-        prims.push(Prim::Text {
-            x: (area.x0 + area.x1) / 2.0,
-            y: area.y1 + 9.0 + GLYPH * ts as f64 + 10.0,
-            text: self.x_label.clone(),
-            colour: BLACK,
-            scale: ls,
-            anchor: Anchor::Middle,
-            vertical: false,
-        });
-        prims.push(Prim::Text {
-            x: 12.0,
-            y: (area.y0 + area.y1) / 2.0,
-            text: self.y_label.clone(),
-            colour: BLACK,
-            scale: ls,
-            anchor: Anchor::Middle,
-            vertical: true,
-        });
-        Ok(prims)
     }
 
     /// Renders the plot to an RGB image.
     pub fn render(&self) -> Result<Image, PlotError> {
-        Ok(rasterise(&self.layout()?, self.width, self.height))
+        rasterise(&self.layout()?, self.width, self.height)
     }
 
     /// Writes the plot as PNG.
@@ -1518,29 +1664,54 @@ fn reduce_points(pts: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
 // Spectrogram plot
 // ---------------------------------------------------------------------------
 
-/// Viridis-like colour map, `u ∈ [0, 1]`.
+/// Colour maps of a [`SpectrogramPlot`] (from `plotters`), low to high.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColourMap {
+    /// Viridis (perceptually uniform, purple → yellow).
+    #[default]
+    Viridis,
+    /// Black → white.
+    Grey,
+    /// Black → blue → white.
+    Bone,
+}
+
+impl ColourMap {
+    /// Colour at `u ∈ [0, 1]` (clamped; NaN gives the low end).
+    pub fn at(self, u: f64) -> Rgb {
+        let u = if u.is_finite() {
+            u.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let RGBColor(r, g, b) = match self {
+            ColourMap::Viridis => ViridisRGB.get_color(u),
+            ColourMap::Grey => BlackWhite.get_color(u),
+            ColourMap::Bone => Bone.get_color(u),
+        };
+        [r, g, b]
+    }
+}
+
+/// Viridis colour map, `u ∈ [0, 1]`.
 pub fn colour_map(u: f64) -> Rgb {
-    const STOPS: [Rgb; 9] = [
-        [68, 1, 84],
-        [71, 44, 122],
-        [59, 81, 139],
-        [44, 113, 142],
-        [33, 144, 141],
-        [39, 173, 129],
-        [92, 200, 99],
-        [170, 220, 50],
-        [253, 231, 37],
-    ];
-    let u = if u.is_finite() {
-        u.clamp(0.0, 1.0)
+    ColourMap::Viridis.at(u)
+}
+
+fn unit_or(u: &str) -> &str {
+    let u = u.trim();
+    if u.is_empty() { "unit" } else { u }
+}
+
+/// The square of a unit as a label writes it: `m²`, `(m/s²)²`, `unit²` for
+/// an empty unit (PSD axes: `PSD [(m/s²)²/Hz]`).
+pub fn squared_unit(u: &str) -> String {
+    let u = unit_or(u);
+    if u.chars().all(char::is_alphanumeric) {
+        format!("{u}²")
     } else {
-        0.0
-    };
-    let s = u * (STOPS.len() - 1) as f64;
-    let i = (s.floor() as usize).min(STOPS.len() - 2);
-    let f = s - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    [0, 1, 2].map(|k| (a[k] as f64 + (b[k] as f64 - a[k] as f64) * f).round() as u8)
+        format!("({u})²")
+    }
 }
 
 /// Time–frequency map in dB with colour bar and overlaid order lines.
@@ -1566,6 +1737,8 @@ pub struct SpectrogramPlot {
     pub f_max_hz: Option<f64>,
     /// Lines `(label, [(t, f)])` drawn over the map.
     pub order_lines: Vec<(String, Vec<(f64, f64)>)>,
+    /// Colour map (default: viridis).
+    pub colours: ColourMap,
     /// Image width [px].
     pub width: u32,
     /// Image height [px].
@@ -1622,6 +1795,7 @@ impl SpectrogramPlot {
             db_range: None,
             f_max_hz: None,
             order_lines: Vec::new(),
+            colours: ColourMap::Viridis,
             width: 960,
             height: 600,
         })
@@ -1634,15 +1808,34 @@ impl SpectrogramPlot {
         s: &Spectrogram,
         floor_db: f64,
     ) -> Result<Self, PlotError> {
+        Self::from_spectrogram_in(title, s, floor_db, "")
+    }
+
+    /// As [`Self::from_spectrogram`], with the colour bar in the channel's
+    /// `unit` (`dB re 1 (m/s²)²/Hz`; empty: `unit`).
+    pub fn from_spectrogram_in(
+        title: impl Into<String>,
+        s: &Spectrogram,
+        floor_db: f64,
+        unit: &str,
+    ) -> Result<Self, PlotError> {
         let db = s
             .to_db(1.0, floor_db)
             .map_err(|e| invalid("spectrogram", e.to_string()))?;
         let mut p = Self::new(title, s.times_s.clone(), s.freqs_hz.clone(), db)?;
         p.colour_label = match s.scaling {
-            crate::signal::stft::StftScaling::Psd => "dB re 1 unit²/Hz".into(),
-            crate::signal::stft::StftScaling::Amplitude => "dB re 1 unit".into(),
+            crate::signal::stft::StftScaling::Psd => {
+                format!("dB re 1 {}/Hz", squared_unit(unit))
+            }
+            crate::signal::stft::StftScaling::Amplitude => format!("dB re 1 {}", unit_or(unit)),
         };
         Ok(p)
+    }
+
+    /// Sets the colour map.
+    pub fn colours(mut self, map: ColourMap) -> Self {
+        self.colours = map;
+        self
     }
 
     /// Adds an order line.
@@ -1683,29 +1876,14 @@ impl SpectrogramPlot {
         self
     }
 
-    fn layout(&self) -> Result<Vec<Prim>, PlotError> {
-        if self.width < 300 || self.height < 200 || self.width > MAX_SIDE || self.height > MAX_SIDE
-        {
-            return Err(invalid(
-                "width/height",
-                format!(
-                    "spectrogram must be 300×200 to 16384×16384 px, got {}×{}",
-                    self.width, self.height
-                ),
-            ));
-        }
-        let (nt, nf) = (self.times_s.len(), self.freqs_hz.len());
-        if self.values_db.len() != nt * nf {
-            return Err(invalid("values_db", "length must be times × freqs"));
-        }
-        let (lo_db, hi_db) = match self.db_range {
-            Some((a, b)) if a.is_finite() && b.is_finite() && b > a => (a, b),
-            Some(r) => {
-                return Err(invalid(
-                    "db_range",
-                    format!("need finite lo < hi, got {r:?}"),
-                ));
-            }
+    /// Colour limits [dB].
+    fn colour_limits(&self) -> Result<(f64, f64), PlotError> {
+        match self.db_range {
+            Some((a, b)) if a.is_finite() && b.is_finite() && b > a => Ok((a, b)),
+            Some(r) => Err(invalid(
+                "db_range",
+                format!("need finite lo < hi, got {r:?}"),
+            )),
             None => {
                 let m = self
                     .values_db
@@ -1716,10 +1894,15 @@ impl SpectrogramPlot {
                 if !m.is_finite() {
                     return Err(invalid("values_db", "no finite values"));
                 }
-                (m - 80.0, m)
+                Ok((m - 80.0, m))
             }
-        };
-        // Cell edges: half-way between centres, extended by half a step.
+        }
+    }
+
+    /// Extent of the map `(t0, t1, f0, f1)`: cell edges half-way between
+    /// centres, the outer cells extended by half a step; f1 cut at f_max.
+    fn extent(&self) -> Result<(f64, f64, f64, f64), PlotError> {
+        let (nt, nf) = (self.times_s.len(), self.freqs_hz.len());
         let half = |v: &[f64], i: usize| {
             if v.len() == 1 {
                 0.5
@@ -1743,47 +1926,12 @@ impl SpectrogramPlot {
             }
             None => f_top,
         };
-        let (w, h) = (self.width as f64, self.height as f64);
-        let ts = 1u32;
-        let title_scale = if text_width(&self.title, 2) <= w - 40.0 {
-            2
-        } else {
-            1
-        };
-        let top = 12.0 + GLYPH * title_scale as f64 + 14.0;
-        let bottom_pad = 9.0 + GLYPH + 10.0 + GLYPH + 12.0;
-        let plot_h = h - top - bottom_pad;
-        let y_target = (plot_h / 60.0).clamp(3.0, 10.0);
-        let (mut yt, _) = linear_ticks(f0, f1, y_target);
-        let (mut ct, _) = linear_ticks(lo_db, hi_db, y_target);
-        let left = 12.0 + GLYPH + 10.0 + max_label_width(&yt, ts) + 10.0;
-        let cbar_w = 16.0;
-        let right = 16.0 + cbar_w + 10.0 + max_label_width(&ct, ts) + 10.0 + GLYPH + 12.0;
-        let area = Rect {
-            x0: left.round(),
-            y0: top.round(),
-            x1: (w - right).round(),
-            y1: (top + plot_h).round(),
-        };
-        let xs = Scale {
-            lo: t0,
-            hi: t1,
-            log: false,
-            p0: area.x0,
-            p1: area.x1,
-        };
-        let ys = Scale {
-            lo: f0,
-            hi: f1,
-            log: false,
-            p0: area.y1,
-            p1: area.y0,
-        };
-        let (mut xt, _) = linear_ticks(t0, t1, (area.w() / 90.0).clamp(3.0, 12.0));
-        thin_labels(&mut xt, &xs, |l| text_width(l, ts), 10.0);
-        thin_labels(&mut yt, &ys, |_| GLYPH, 6.0);
+        Ok((t0, t1, f0, f1))
+    }
 
-        // Map raster (nearest cell per pixel).
+    /// The map raster of `area` (nearest cell per pixel).
+    fn map_raster(&self, area: Rect, xs: &Scale, ys: &Scale, db: (f64, f64)) -> Prim {
+        let nf = self.freqs_hz.len();
         let (pw, ph) = (area.w() as u32, area.h() as u32);
         let nearest = |v: &[f64], x: f64| {
             let i = v.partition_point(|&c| c < x);
@@ -1797,6 +1945,7 @@ impl SpectrogramPlot {
                 i
             }
         };
+        let (t0, t1, f0, f1) = (xs.lo, xs.hi, ys.lo, ys.hi);
         let cols: Vec<usize> = (0..pw)
             .map(|px| {
                 nearest(
@@ -1817,12 +1966,12 @@ impl SpectrogramPlot {
         for (py, &j) in rows.iter().enumerate() {
             for (px, &i) in cols.iter().enumerate() {
                 let v = self.values_db[i * nf + j];
-                let c = colour_map((v - lo_db) / (hi_db - lo_db));
+                let c = self.colours.at((v - db.0) / (db.1 - db.0));
                 let k = 3 * (py * pw as usize + px);
                 map.rgb[k..k + 3].copy_from_slice(&c);
             }
         }
-        let mut prims = vec![Prim::Raster {
+        Prim::Raster {
             r: Rect {
                 x0: area.x0,
                 y0: area.y0,
@@ -1830,20 +1979,12 @@ impl SpectrogramPlot {
                 y1: area.y0 + ph as f64,
             },
             img: map,
-        }];
-        draw_axes(
-            &mut prims,
-            area,
-            &xs,
-            &ys,
-            &xt,
-            &yt,
-            &AxesStyle {
-                grid: false,
-                tick_scale: ts,
-            },
-        );
-        // Order lines with labels at their right-most visible point.
+        }
+    }
+
+    /// Order lines with labels at their right-most visible point.
+    fn order_line_prims(&self, prims: &mut Vec<Prim>, area: Rect, xs: &Scale, ys: &Scale) {
+        let ts = TICK_PX;
         for (k, (label, pts)) in self.order_lines.iter().enumerate() {
             let c = LINE_PALETTE[k % LINE_PALETTE.len()];
             let px: Vec<(f64, f64)> = pts
@@ -1868,13 +2009,13 @@ impl SpectrogramPlot {
             if let (Some(&(x, y)), false) = (inside, label.is_empty()) {
                 let tw = text_width(label, ts);
                 let x = (x - 4.0).min(area.x1 - 4.0).max(area.x0 + tw + 8.0);
-                let y = (y - GLYPH - 5.0).max(area.y0 + 3.0);
+                let y = (y - ts - 5.0).max(area.y0 + 3.0);
                 prims.push(Prim::Rect {
                     r: Rect {
                         x0: (x - tw - 3.0).round(),
-                        y0: (y - 2.0).round(),
+                        y0: (y - 1.0).round(),
                         x1: (x + 2.0).round(),
-                        y1: (y + GLYPH + 2.0).round(),
+                        y1: (y + ts + 1.0).round(),
                     },
                     fill: Some([20, 20, 20]),
                     stroke: None,
@@ -1884,46 +2025,36 @@ impl SpectrogramPlot {
                     y: y.round(),
                     text: label.clone(),
                     colour: c,
-                    scale: ts,
+                    size: ts,
                     anchor: Anchor::End,
                     vertical: false,
                 });
             }
         }
-        prims.push(frame(area));
-        // Colour bar.
-        let cb = Rect {
-            x0: area.x1 + 16.0,
-            y0: area.y0,
-            x1: area.x1 + 16.0 + cbar_w,
-            y1: area.y1,
-        };
-        let mut bar = Image::new(cbar_w as u32, ph, BLACK);
-        for py in 0..ph {
-            let c = colour_map(1.0 - (py as f64 + 0.5) / ph as f64);
-            for px in 0..cbar_w as u32 {
-                let k = 3 * (py as usize * cbar_w as usize + px as usize);
+    }
+
+    /// Colour bar `cb` with its ticks and label.
+    fn colour_bar(&self, prims: &mut Vec<Prim>, cb: Rect, db: (f64, f64), mut ct: Vec<Tick>) {
+        let ts = TICK_PX;
+        let (bw, bh) = (cb.w() as u32, cb.h() as u32);
+        let mut bar = Image::new(bw, bh, BLACK);
+        for py in 0..bh {
+            let c = self.colours.at(1.0 - (py as f64 + 0.5) / bh as f64);
+            for px in 0..bw {
+                let k = 3 * (py as usize * bw as usize + px as usize);
                 bar.rgb[k..k + 3].copy_from_slice(&c);
             }
         }
-        prims.push(Prim::Raster {
-            r: Rect {
-                x0: cb.x0,
-                y0: cb.y0,
-                x1: cb.x1,
-                y1: cb.y0 + ph as f64,
-            },
-            img: bar,
-        });
+        prims.push(Prim::Raster { r: cb, img: bar });
         prims.push(frame(cb));
         let cs = Scale {
-            lo: lo_db,
-            hi: hi_db,
+            lo: db.0,
+            hi: db.1,
             log: false,
             p0: cb.y1,
             p1: cb.y0,
         };
-        thin_labels(&mut ct, &cs, |_| GLYPH, 6.0);
+        thin_labels(&mut ct, &cs, |_| ts, 6.0);
         for t in &ct {
             let y = cs.map(t.v).round() + 0.5;
             prims.push(Prim::Line {
@@ -1935,59 +2066,120 @@ impl SpectrogramPlot {
             if let Some(l) = &t.label {
                 prims.push(Prim::Text {
                     x: cb.x1 + 10.0,
-                    y: y - GLYPH / 2.0,
+                    y: y - ts / 2.0,
                     text: l.clone(),
                     colour: AXIS,
-                    scale: ts,
+                    size: ts,
                     anchor: Anchor::Start,
                     vertical: false,
                 });
             }
         }
-        let cl_x = cb.x1 + 10.0 + max_label_width(&ct, ts) + 10.0;
         prims.push(Prim::Text {
-            x: cl_x,
+            x: cb.x1 + 10.0 + max_label_width(&ct, ts) + 10.0,
             y: (cb.y0 + cb.y1) / 2.0,
             text: self.colour_label.clone(),
             colour: BLACK,
-            scale: 1,
+            size: LABEL_PX,
             anchor: Anchor::Middle,
             vertical: true,
         });
-        // Title and labels.
-        prims.push(Prim::Text {
-            x: (area.x0 + area.x1) / 2.0,
-            y: 12.0,
-            text: self.title.clone(),
-            colour: BLACK,
-            scale: title_scale,
-            anchor: Anchor::Middle,
-            vertical: false,
-        });
-        prims.push(Prim::Text {
-            x: (area.x0 + area.x1) / 2.0,
-            y: area.y1 + 9.0 + GLYPH + 10.0,
-            text: self.x_label.clone(),
-            colour: BLACK,
-            scale: 1,
-            anchor: Anchor::Middle,
-            vertical: false,
-        });
-        prims.push(Prim::Text {
-            x: 12.0,
-            y: (area.y0 + area.y1) / 2.0,
-            text: self.y_label.clone(),
-            colour: BLACK,
-            scale: 1,
-            anchor: Anchor::Middle,
-            vertical: true,
-        });
+    }
+
+    fn layout(&self) -> Result<Vec<Prim>, PlotError> {
+        if self.width < 300 || self.height < 200 || self.width > MAX_SIDE || self.height > MAX_SIDE
+        {
+            return Err(invalid(
+                "width/height",
+                format!(
+                    "spectrogram must be 300×200 to 16384×16384 px, got {}×{}",
+                    self.width, self.height
+                ),
+            ));
+        }
+        if self.values_db.len() != self.times_s.len() * self.freqs_hz.len() {
+            return Err(invalid("values_db", "length must be times × freqs"));
+        }
+        font()?;
+        let db = self.colour_limits()?;
+        let (t0, t1, f0, f1) = self.extent()?;
+        let (w, h) = (self.width as f64, self.height as f64);
+        let (ts, ls) = (TICK_PX, LABEL_PX);
+        let title_px = if text_width(&self.title, TITLE_PX) <= w - 40.0 {
+            TITLE_PX
+        } else {
+            LABEL_PX
+        };
+        let top = 12.0 + title_px + 12.0;
+        let bottom_pad = 9.0 + ts + 10.0 + ls + 12.0;
+        let plot_h = h - top - bottom_pad;
+        let y_target = (plot_h / 60.0).clamp(3.0, 10.0);
+        let (mut yt, _) = linear_ticks(f0, f1, y_target);
+        let (ct, _) = linear_ticks(db.0, db.1, y_target);
+        let left = 12.0 + ls + 10.0 + max_label_width(&yt, ts) + 10.0;
+        let cbar_w = 16.0;
+        let right = 16.0 + cbar_w + 10.0 + max_label_width(&ct, ts) + 10.0 + ls + 12.0;
+        let area = Rect {
+            x0: left.round(),
+            y0: top.round(),
+            x1: (w - right).round(),
+            y1: (top + plot_h).round(),
+        };
+        let xs = Scale {
+            lo: t0,
+            hi: t1,
+            log: false,
+            p0: area.x0,
+            p1: area.x1,
+        };
+        let ys = Scale {
+            lo: f0,
+            hi: f1,
+            log: false,
+            p0: area.y1,
+            p1: area.y0,
+        };
+        let (mut xt, _) = linear_ticks(t0, t1, (area.w() / 90.0).clamp(3.0, 12.0));
+        thin_labels(&mut xt, &xs, |l| text_width(l, ts), 10.0);
+        thin_labels(&mut yt, &ys, |_| ts, 6.0);
+        let mut prims = vec![self.map_raster(area, &xs, &ys, db)];
+        let style = AxesStyle {
+            grid: false,
+            tick_px: ts,
+            x_labels: true,
+        };
+        draw_axes(&mut prims, area, &xs, &ys, &xt, &yt, &style);
+        self.order_line_prims(&mut prims, area, &xs, &ys);
+        prims.push(frame(area));
+        let cb = Rect {
+            x0: area.x1 + 16.0,
+            y0: area.y0,
+            x1: area.x1 + 16.0 + cbar_w,
+            y1: area.y1,
+        };
+        self.colour_bar(&mut prims, cb, db, ct);
+        let mid = (area.x0 + area.x1) / 2.0;
+        for (x, y, text, size, vertical) in [
+            (mid, 12.0, &self.title, title_px, false),
+            (mid, area.y1 + 9.0 + ts + 10.0, &self.x_label, ls, false),
+            (12.0, (area.y0 + area.y1) / 2.0, &self.y_label, ls, true),
+        ] {
+            prims.push(Prim::Text {
+                x,
+                y,
+                text: text.clone(),
+                colour: BLACK,
+                size,
+                anchor: Anchor::Middle,
+                vertical,
+            });
+        }
         Ok(prims)
     }
 
     /// Renders to an RGB image.
     pub fn render(&self) -> Result<Image, PlotError> {
-        Ok(rasterise(&self.layout()?, self.width, self.height))
+        rasterise(&self.layout()?, self.width, self.height)
     }
 
     /// Writes the plot as PNG.
@@ -2306,9 +2498,257 @@ mod tests {
         );
         assert!(SpectrogramPlot::new("t", vec![0.0, 1.0], vec![0.0], vec![0.0]).is_err());
         assert!(SpectrogramPlot::new("t", vec![1.0, 0.0], vec![0.0], vec![0.0, 0.0]).is_err());
-        assert_eq!(base64(b"Man"), "TWFu");
-        assert_eq!(base64(b"Ma"), "TWE=");
-        assert_eq!(base64(b"M"), "TQ==");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Non-background pixels in the rectangle `[x0, x1) × [y0, y1)`.
+    fn ink(img: &Image, x0: u32, x1: u32, y0: u32, y1: u32) -> usize {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| img.pixel(x, y).is_some_and(|c| c != WHITE))
+            .count()
+    }
+
+    #[test]
+    fn rich_text_splits_scripts_and_keeps_channel_names() {
+        let r = runs("f_{c} = 10^{-3} m.i_a");
+        let parts: Vec<(&str, i8)> = r.iter().map(|r| (r.text.as_str(), r.level)).collect();
+        assert_eq!(
+            parts,
+            vec![("f", 0), ("c", -1), (" = 10", 0), ("-3", 1), (" m.i_a", 0)]
+        );
+        assert_eq!(
+            runs("a_{b"),
+            vec![Run {
+                text: "a_{b".into(),
+                level: 0
+            }]
+        );
+        font().unwrap();
+        // Scripts are set smaller: "10^{3}" is narrower than "103", and the
+        // font is proportional ("i" narrower than "W") and scalable.
+        assert!(text_width("10^{3}", 20.0) < text_width("103", 20.0) - 2.0);
+        assert!(text_width("iiii", 20.0) < 0.5 * text_width("WWWW", 20.0));
+        let (a, b) = (text_width("Frequency", 10.0), text_width("Frequency", 30.0));
+        assert!((b / a - 3.0).abs() < 0.15, "{a} {b}");
+        assert_eq!(format_decade(6, 1.0), "10^{6}");
+        assert_eq!(squared_unit("m/s²"), "(m/s²)²");
+        assert_eq!(squared_unit("m"), "m²");
+        assert_eq!(squared_unit(""), "unit²");
+    }
+
+    #[test]
+    fn labels_are_drawn_where_the_layout_puts_them() {
+        // A superscript label: its script ink reaches above the caps of the
+        // same label without it.
+        let plot = |y: &str| {
+            LinePlot::new("t", "Frequency [Hz]", y)
+                .series("", vec![1.0, 2.0], vec![1.0, 2.0])
+                .size(400, 300)
+        };
+        let img = plot("WWWW").render().unwrap();
+        let prims = plot("WWWW").layout().unwrap();
+        let label = prims
+            .iter()
+            .find_map(|p| match p {
+                Prim::Text {
+                    x,
+                    y,
+                    text,
+                    vertical: true,
+                    ..
+                } if text == "WWWW" => Some((*x, *y)),
+                _ => None,
+            })
+            .unwrap();
+        // Vertical y label: ink in the band x ∈ [x, x + size), around y.
+        let (x, y) = (label.0 as u32, label.1 as u32);
+        assert!(ink(&img, x, x + LABEL_PX as u32, y - 40, y + 40) > 60);
+        // Nothing left of the label band.
+        assert_eq!(ink(&img, 0, x.saturating_sub(1), 0, 300), 0);
+        // x label: ink in its line box under the axis.
+        let xl = prims
+            .iter()
+            .find_map(|p| match p {
+                Prim::Text { x, y, text, .. } if text == "Frequency [Hz]" => Some((*x, *y)),
+                _ => None,
+            })
+            .unwrap();
+        let (x, y) = (xl.0 as u32, xl.1 as u32);
+        assert!(ink(&img, x - 60, x + 60, y, y + LABEL_PX as u32) > 150);
+        // Superscript: the rotated label "W^{WW}" has ink further left
+        // (above, in reading direction) than "WWW".
+        let left_edge = |img: &Image| {
+            (0..60u32)
+                .find(|&x| ink(img, x, x + 1, 50, 250) > 0)
+                .unwrap()
+        };
+        let plain = plot("WWW").render().unwrap();
+        let sup = plot("W^{WW}").render().unwrap();
+        assert!(left_edge(&sup) + 1 < left_edge(&plain));
+    }
+
+    #[test]
+    fn frf_with_phase_panel_has_two_framed_panels_sharing_x() {
+        let f: Vec<f64> = (0..=300)
+            .map(|i| 0.1 * 10f64.powf(3.0 * i as f64 / 300.0))
+            .collect();
+        // Phase of 1/(1 + j f/f0)^3 wraps through ±180°.
+        let ph: Vec<f64> = f
+            .iter()
+            .map(|&fi| {
+                let a = -3.0 * (fi / 1.5).atan();
+                (a + PI).rem_euclid(2.0 * PI).to_degrees() - 180.0
+            })
+            .collect();
+        let db: Vec<f64> = f
+            .iter()
+            .map(|&fi| -30.0 * (1.0 + (fi / 1.5).powi(2)).log10())
+            .collect();
+        let plot = LinePlot::new("FRF", "Frequency [Hz]", "|H| [dB]")
+            .log_x()
+            .series("out", f.clone(), db)
+            .panel(Panel::phase_deg().series("out", f, ph));
+        let prims = plot.layout().unwrap();
+        let areas: Vec<Rect> = prims
+            .iter()
+            .filter_map(|p| match p {
+                Prim::Line {
+                    clip: Some(a),
+                    colour,
+                    ..
+                } if *colour == PALETTE[0] => Some(*a),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(areas.len(), 2);
+        let (top, low) = (areas[0], areas[1]);
+        assert_eq!((top.x0, top.x1), (low.x0, low.x1));
+        assert!(low.y0 > top.y1 && low.h() < top.h());
+        // Phase ticks every 90°, labelled -180 … 180.
+        let labels: Vec<&str> = prims
+            .iter()
+            .filter_map(|p| match p {
+                Prim::Text { text, x, .. } if *x < low.x0 => Some(text.as_str()),
+                _ => None,
+            })
+            .collect();
+        for l in ["-180", "-90", "0", "90", "180", "Phase [°]"] {
+            assert!(labels.contains(&l), "{l} not in {labels:?}");
+        }
+        // The wrapped phase is broken at its jump (a NaN in the curve), so
+        // no segment crosses the panel.
+        let phase_pts = prims
+            .iter()
+            .filter_map(|p| match p {
+                Prim::Line {
+                    pts, clip: Some(a), ..
+                } if *a == low => Some(pts),
+                _ => None,
+            })
+            .next()
+            .unwrap();
+        assert!(phase_pts.iter().any(|p| p.0.is_nan()));
+        assert!(
+            phase_pts
+                .windows(2)
+                .all(|w| !(w[1].1 - w[0].1).is_finite() || (w[1].1 - w[0].1).abs() < low.h() / 2.0)
+        );
+        // Both panels carry the curve colour; x tick labels only below.
+        let img = plot.render().unwrap();
+        let colour_in = |a: &Rect| {
+            (a.x0 as u32 + 2..a.x1 as u32 - 2)
+                .flat_map(|x| (a.y0 as u32 + 2..a.y1 as u32 - 2).map(move |y| (x, y)))
+                .filter(|&(x, y)| near(img.pixel(x, y).unwrap(), PALETTE[0], 40))
+                .count()
+        };
+        assert!(colour_in(&top) > 300 && colour_in(&low) > 300);
+        let mid = ((top.x0 + top.x1) / 2.0) as u32;
+        assert_eq!(
+            ink(
+                &img,
+                mid - 200,
+                mid + 200,
+                top.y1 as u32 + 8,
+                low.y0 as u32 - 1
+            ),
+            0
+        );
+        assert!(
+            ink(
+                &img,
+                low.x0 as u32,
+                low.x1 as u32,
+                low.y1 as u32 + 8,
+                low.y1 as u32 + 24
+            ) > 50
+        );
+        let svg = plot.to_svg().unwrap();
+        assert!(svg.contains(">Phase [°]<") && svg.contains(">-90<"));
+        if let Ok(keep) = std::env::var("EMVIB_PLOT_DIR") {
+            img.write_png(Path::new(&keep).join("frf_phase.png"))
+                .unwrap();
+            std::fs::write(Path::new(&keep).join("frf_phase.svg"), svg).unwrap();
+        }
+    }
+
+    #[test]
+    fn svg_embeds_the_map_as_png_and_names_the_unit() {
+        use base64::Engine as _;
+        let times: Vec<f64> = (0..20).map(|i| i as f64 * 0.1).collect();
+        let freqs: Vec<f64> = (0..50).map(|i| i as f64 * 10.0).collect();
+        let db: Vec<f64> = (0..20 * 50).map(|k| -((k % 50) as f64)).collect();
+        let plot = SpectrogramPlot::new("map", times, freqs, db)
+            .unwrap()
+            .colours(ColourMap::Grey)
+            .size(500, 300);
+        let prims = plot.layout().unwrap();
+        let area = prims
+            .iter()
+            .find_map(|p| match p {
+                Prim::Raster { r, .. } => Some(*r),
+                _ => None,
+            })
+            .unwrap();
+        let svg = to_svg(&prims, 500, 300).unwrap();
+        let images: Vec<&str> = svg.split("base64,").skip(1).collect();
+        assert_eq!(images.len(), 2, "map and colour bar");
+        let b64 = &images[0][..images[0].find('"').unwrap()];
+        let png = base64::engine::general_purpose::STANDARD
+            .decode(b64)
+            .unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(png))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(
+            (info.width, info.height),
+            (area.w() as u32, area.h() as u32)
+        );
+        // Grey map: the low end is black, the high end white.
+        assert_eq!(ColourMap::Grey.at(0.0), [0, 0, 0]);
+        assert_eq!(ColourMap::Grey.at(1.0), [255, 255, 255]);
+        // The background comes before the map, the axes after it.
+        let (bg, map, text) = (
+            svg.find("fill=\"#FFFFFF\"").unwrap(),
+            svg.find("<image").unwrap(),
+            svg.find("<text").unwrap(),
+        );
+        assert!(bg < map && map < text);
+        // The colour bar of a PSD map says the channel's unit.
+        let x: Vec<f64> = (0..4096).map(|i| (i as f64 * 0.3).sin()).collect();
+        let s = crate::signal::stft::stft(
+            &x,
+            100.0,
+            0.0,
+            &crate::signal::psd::WelchConfig::hann(256),
+            crate::signal::stft::StftScaling::Psd,
+        )
+        .unwrap();
+        let p = SpectrogramPlot::from_spectrogram_in("a", &s, -200.0, "m/s²").unwrap();
+        assert_eq!(p.colour_label, "dB re 1 (m/s²)²/Hz");
+        let p = SpectrogramPlot::from_spectrogram("a", &s, -200.0).unwrap();
+        assert_eq!(p.colour_label, "dB re 1 unit²/Hz");
     }
 }

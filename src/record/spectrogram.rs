@@ -43,7 +43,8 @@ pub struct SpectrogramDesc {
     /// Plot title (default: the channel name).
     #[serde(default)]
     pub title: Option<String>,
-    /// Unit of the channel for the colour bar (default: `"unit"`).
+    /// Unit of the channel for the colour bar (default: the channel's unit,
+    /// `"unit"` if it has none).
     #[serde(default)]
     pub unit: Option<String>,
     /// Highest frequency shown [Hz] (at most half the channel's rate).
@@ -184,8 +185,12 @@ pub fn plan(
                 "{what}: name '{name}' must be non-empty, without slashes and unique"
             ));
         }
+        let mut desc = d.clone();
+        if desc.unit.is_none() && !channels[channel].unit.is_empty() {
+            desc.unit = Some(channels[channel].unit.to_string());
+        }
         jobs.push(SpectrogramJob {
-            desc: d.clone(),
+            desc,
             name,
             channel,
             speed,

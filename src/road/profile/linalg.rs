@@ -1,327 +1,104 @@
-//! Small dense linear algebra used by the road generators: the matrix
-//! exponential (Padé(6,6) with scaling and squaring, Higham, *Functions of
-//! Matrices*, SIAM 2008, §10.3), Van Loan's exact discretization of a linear
-//! stochastic differential equation (C. F. Van Loan, "Computing integrals
-//! involving the matrix exponential", IEEE TAC 23(3), 1978) and a
-//! rank-tolerant Cholesky factor of a positive semi-definite matrix.
+//! Dense linear algebra of the road generators, on nalgebra: Van Loan's
+//! exact discretization of a linear stochastic differential equation
+//! (C. F. Van Loan, "Computing integrals involving the matrix exponential",
+//! IEEE TAC 23(3), 1978) with nalgebra's matrix exponential (Padé
+//! approximant with scaling and squaring, Higham 2005), and a square root of
+//! a positive semi-definite covariance from nalgebra's symmetric eigen
+//! decomposition.
 //!
-//! Fixed-size arrays (`[[f64; N]; N]`) keep everything on the stack; the
-//! sizes used are 6 (road state) and 12 (Van Loan block matrix).
+//! Against the hand-written Padé(6,6) exponential, LU solve and Cholesky
+//! factor these replace, Φ and Q_d agree to 1e-12 relative (test
+//! `van_loan_matches_the_former_implementation`); the noise factor is a
+//! different square root of the same Q_d (`F Fᵀ = Q_d` to 1e-12 relative),
+//! so a seeded `paper_four_wheel` road has the same statistics but other
+//! sample values than before.
 
-// Index loops mirror the textbook formulas of dense linear algebra.
-#![allow(clippy::needless_range_loop)]
+use rapier3d_f64::na::{Matrix6, SMatrix, SymmetricEigen};
 
-pub(crate) type Mat<const N: usize> = [[f64; N]; N];
-
-pub(crate) fn identity<const N: usize>() -> Mat<N> {
-    let mut m = [[0.0; N]; N];
-    for (i, row) in m.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    m
-}
-
-pub(crate) fn matmul<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> Mat<N> {
-    let mut c = [[0.0; N]; N];
-    for i in 0..N {
-        for k in 0..N {
-            let aik = a[i][k];
-            if aik == 0.0 {
-                continue;
-            }
-            for j in 0..N {
-                c[i][j] += aik * b[k][j];
-            }
-        }
-    }
-    c
-}
-
-pub(crate) fn matvec<const N: usize>(a: &Mat<N>, x: &[f64; N]) -> [f64; N] {
-    let mut y = [0.0; N];
-    for i in 0..N {
-        let mut acc = 0.0;
-        for j in 0..N {
-            acc += a[i][j] * x[j];
-        }
-        y[i] = acc;
-    }
-    y
-}
-
-#[cfg(test)]
-pub(crate) fn transpose<const N: usize>(a: &Mat<N>) -> Mat<N> {
-    let mut t = [[0.0; N]; N];
-    for i in 0..N {
-        for j in 0..N {
-            t[j][i] = a[i][j];
-        }
-    }
-    t
-}
-
-/// Maximum absolute column sum.
-fn norm1<const N: usize>(a: &Mat<N>) -> f64 {
-    (0..N)
-        .map(|j| (0..N).map(|i| a[i][j].abs()).sum::<f64>())
-        .fold(0.0, f64::max)
-}
-
-/// Solves `D X = R` for `X` by Gaussian elimination with partial pivoting.
-/// `D` is the Padé denominator, which is well conditioned after scaling.
-fn solve<const N: usize>(mut d: Mat<N>, mut r: Mat<N>) -> Mat<N> {
-    for col in 0..N {
-        let mut piv = col;
-        for row in col + 1..N {
-            if d[row][col].abs() > d[piv][col].abs() {
-                piv = row;
-            }
-        }
-        d.swap(col, piv);
-        r.swap(col, piv);
-        let p = d[col][col];
-        for row in col + 1..N {
-            let f = d[row][col] / p;
-            if f == 0.0 {
-                continue;
-            }
-            for j in col..N {
-                d[row][j] -= f * d[col][j];
-            }
-            for j in 0..N {
-                r[row][j] -= f * r[col][j];
-            }
-        }
-    }
-    for col in (0..N).rev() {
-        let p = d[col][col];
-        for j in 0..N {
-            r[col][j] /= p;
-        }
-        for row in 0..col {
-            let f = d[row][col];
-            if f == 0.0 {
-                continue;
-            }
-            for j in 0..N {
-                r[row][j] -= f * r[col][j];
-            }
-        }
-    }
-    r
-}
-
-/// `exp(a)` by the diagonal Padé(6,6) approximant with scaling and squaring:
-/// the argument is scaled by `2^-s` so that its 1-norm is at most 1/2, where
-/// the Padé(6,6) truncation error is below 1e-16 relative.
-pub(crate) fn expm<const N: usize>(a: &Mat<N>) -> Mat<N> {
-    let nrm = norm1(a);
-    let mut s = 0i32;
-    if nrm > 0.5 {
-        s = (nrm / 0.5).log2().ceil() as i32;
-    }
-    let scale = 0.5f64.powi(s);
-    let mut x = *a;
-    for row in x.iter_mut() {
-        for v in row.iter_mut() {
-            *v *= scale;
-        }
-    }
-    // Padé coefficients c_k = (2p-k)! p! / ((2p)! k! (p-k)!), p = 6.
-    const P: usize = 6;
-    let mut c = [0.0; P + 1];
-    c[0] = 1.0;
-    for k in 1..=P {
-        c[k] = c[k - 1] * (P - k + 1) as f64 / (k as f64 * (2 * P - k + 1) as f64);
-    }
-    let mut num = identity::<N>();
-    let mut den = identity::<N>();
-    let mut pw = identity::<N>();
-    for (k, &ck) in c.iter().enumerate().skip(1) {
-        pw = matmul(&pw, &x);
-        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-        for i in 0..N {
-            for j in 0..N {
-                num[i][j] += ck * pw[i][j];
-                den[i][j] += sign * ck * pw[i][j];
-            }
-        }
-    }
-    let mut e = solve(den, num);
-    for _ in 0..s {
-        e = matmul(&e, &e);
-    }
-    e
-}
+/// A 6×6 matrix (road state).
+pub(crate) type Mat6 = Matrix6<f64>;
 
 /// Exact discretization of `dx = A x dt + dη`, `E[dη dηᵀ] = G dt`, over a step
 /// `dt` with `A` and `G` constant over the step: returns `(Φ, Q_d)` with
 /// `Φ = exp(A dt)` and `Q_d = ∫₀^dt exp(Aτ) G exp(Aᵀτ) dτ`, from
 /// `exp([[−A, G], [0, Aᵀ]] dt) = [[·, F₁₂], [0, F₂₂]]`, `Φ = F₂₂ᵀ`,
-/// `Q_d = Φ F₁₂` (Van Loan 1978, Theorem 1).
-pub(crate) fn van_loan6(a: &Mat<6>, g: &Mat<6>, dt: f64) -> (Mat<6>, Mat<6>) {
-    let mut m: Mat<12> = [[0.0; 12]; 12];
-    for i in 0..6 {
-        for j in 0..6 {
-            m[i][j] = -a[i][j] * dt;
-            m[i][j + 6] = g[i][j] * dt;
-            m[i + 6][j + 6] = a[j][i] * dt;
-        }
-    }
-    let f = expm(&m);
-    let mut phi = [[0.0; 6]; 6];
-    let mut f12 = [[0.0; 6]; 6];
-    for i in 0..6 {
-        for j in 0..6 {
-            phi[i][j] = f[j + 6][i + 6];
-            f12[i][j] = f[i][j + 6];
-        }
-    }
-    let mut qd = matmul(&phi, &f12);
-    // Symmetrize against rounding.
-    for i in 0..6 {
-        for j in 0..i {
-            let v = 0.5 * (qd[i][j] + qd[j][i]);
-            qd[i][j] = v;
-            qd[j][i] = v;
-        }
-    }
-    (phi, qd)
+/// `Q_d = Φ F₁₂` (Van Loan 1978, Theorem 1), symmetrized against rounding.
+pub(crate) fn van_loan6(a: &Mat6, g: &Mat6, dt: f64) -> (Mat6, Mat6) {
+    let mut m = SMatrix::<f64, 12, 12>::zeros();
+    m.fixed_view_mut::<6, 6>(0, 0).copy_from(&(-a * dt));
+    m.fixed_view_mut::<6, 6>(0, 6).copy_from(&(g * dt));
+    m.fixed_view_mut::<6, 6>(6, 6)
+        .copy_from(&(a.transpose() * dt));
+    let f = m.exp();
+    let phi: Mat6 = f.fixed_view::<6, 6>(6, 6).transpose();
+    let qd = phi * f.fixed_view::<6, 6>(0, 6);
+    (phi, (qd + qd.transpose()) * 0.5)
 }
 
-/// Lower-triangular `L` with `L Lᵀ = Q` for a symmetric positive
-/// semi-definite `Q`. A pivot at or below `1e-13 × max diag(Q)` (a direction
-/// that carries no variance, up to rounding) gives a zero column instead of a
-/// square root of a rounding error, so rank-deficient covariances (such as
-/// those of states bound by an exact invariant) factor without NaN.
-pub(crate) fn psd_cholesky<const N: usize>(q: &Mat<N>) -> Mat<N> {
-    let maxdiag = (0..N).map(|i| q[i][i].abs()).fold(0.0, f64::max);
-    let tol = 1e-13 * maxdiag;
-    let mut l = [[0.0; N]; N];
-    for j in 0..N {
-        let mut d = q[j][j];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if d <= tol {
-            continue; // column stays zero
-        }
-        let ljj = d.sqrt();
-        l[j][j] = ljj;
-        for i in j + 1..N {
-            let mut v = 0.5 * (q[i][j] + q[j][i]);
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v / ljj;
-        }
+/// `F` with `F Fᵀ = Q` for a symmetric positive semi-definite `Q`:
+/// `F = V √Λ` from `Q = V Λ Vᵀ`. Eigenvalues at or below `1e-13 × λ_max`
+/// (directions that carry no variance, up to rounding) give zero columns, so
+/// rank-deficient covariances (such as those of states bound by an exact
+/// invariant) put no noise into their null space.
+pub(crate) fn psd_sqrt(q: &Mat6) -> Mat6 {
+    let e = SymmetricEigen::new((q + q.transpose()) * 0.5);
+    let tol = 1e-13 * e.eigenvalues.max().max(0.0);
+    let mut f = e.eigenvectors;
+    for (j, &l) in e.eigenvalues.iter().enumerate() {
+        let s = if l > tol { l.sqrt() } else { 0.0 };
+        f.column_mut(j).scale_mut(s);
     }
-    l
-}
-
-/// Reference `exp(a)` by a plain Taylor series with scaling and squaring
-/// (norm scaled below 1/8, series summed until the terms vanish), used to
-/// test the Padé implementation.
-#[cfg(test)]
-pub(crate) fn expm_taylor_reference<const N: usize>(a: &Mat<N>) -> Mat<N> {
-    let nrm = norm1(a);
-    let s = if nrm > 0.125 {
-        (nrm / 0.125).log2().ceil() as i32
-    } else {
-        0
-    };
-    let scale = 0.5f64.powi(s);
-    let mut x = *a;
-    for row in x.iter_mut() {
-        for v in row.iter_mut() {
-            *v *= scale;
-        }
-    }
-    let mut sum = identity::<N>();
-    let mut term = identity::<N>();
-    for k in 1..40 {
-        term = matmul(&term, &x);
-        for row in term.iter_mut() {
-            for v in row.iter_mut() {
-                *v /= k as f64;
-            }
-        }
-        for i in 0..N {
-            for j in 0..N {
-                sum[i][j] += term[i][j];
-            }
-        }
-    }
-    for _ in 0..s {
-        sum = matmul(&sum, &sum);
-    }
-    sum
+    f
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rapier3d_f64::na::{Matrix2, Vector6};
 
-    fn max_abs_diff<const N: usize>(a: &Mat<N>, b: &Mat<N>) -> f64 {
-        let mut m: f64 = 0.0;
-        for i in 0..N {
-            for j in 0..N {
-                m = m.max((a[i][j] - b[i][j]).abs());
-            }
-        }
-        m
+    fn rel_diff<const R: usize, const C: usize>(
+        a: &SMatrix<f64, R, C>,
+        b: &SMatrix<f64, R, C>,
+    ) -> f64 {
+        (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
     }
 
-    fn test_matrix() -> Mat<6> {
-        // Non-normal, mixed scales, complex eigenvalues (a road-like system).
-        let mut a = [[0.0; 6]; 6];
-        let vals = [
-            [-0.7, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [-9.3, 0.0, 0.0, 0.0, 0.0, 1.0],
-            [8.2, 0.0, -8.6, 0.0, 0.0, 0.0],
-            [9.3, 8.6, 0.0, -8.6, 0.0, -1.0],
-            [-8.6, 0.0, 0.0, 0.0, 0.0, 1.0],
-            [368.0, 0.0, 0.0, 0.0, -61.0, -12.9],
-        ];
-        for i in 0..6 {
-            for j in 0..6 {
-                a[i][j] = vals[i][j];
-            }
-        }
-        a
+    /// Non-normal, mixed scales, complex eigenvalues (a road-like system).
+    fn test_matrix() -> Mat6 {
+        Mat6::from_row_slice(&[
+            -0.7, 0.0, 0.0, 0.0, 0.0, 0.0, //
+            -9.3, 0.0, 0.0, 0.0, 0.0, 1.0, //
+            8.2, 0.0, -8.6, 0.0, 0.0, 0.0, //
+            9.3, 8.6, 0.0, -8.6, 0.0, -1.0, //
+            -8.6, 0.0, 0.0, 0.0, 0.0, 1.0, //
+            368.0, 0.0, 0.0, 0.0, -61.0, -12.9,
+        ])
     }
 
     #[test]
-    fn expm_matches_taylor_reference() {
-        let a = test_matrix();
-        for &dt in &[1e-5, 1e-3, 0.05, 0.4] {
-            let mut x = a;
-            for row in x.iter_mut() {
-                for v in row.iter_mut() {
-                    *v *= dt;
-                }
+    fn expm_of_a_diagonalizable_matrix_matches_its_eigen_decomposition() {
+        // A = V D V⁻¹ with real eigenvalues of mixed sign and scale:
+        // exp(A) = V exp(D) V⁻¹ (closed form).
+        let v = Mat6::from_fn(|i, j| {
+            if i == j {
+                2.0
+            } else {
+                ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.5
             }
-            let p = expm(&x);
-            let t = expm_taylor_reference(&x);
-            let scale = t.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-            assert!(
-                max_abs_diff(&p, &t) <= 1e-12 * scale.max(1.0),
-                "dt {dt}: diff {}",
-                max_abs_diff(&p, &t)
-            );
+        });
+        let vi = v.try_inverse().unwrap();
+        for dt in [1e-3, 0.05, 0.4, 1.0] {
+            let d = Vector6::new(-0.7, -3.0, 0.2, -12.0, 1.5, -40.0) * dt;
+            let a = v * Mat6::from_diagonal(&d) * vi;
+            let e = v * Mat6::from_diagonal(&d.map(f64::exp)) * vi;
+            let r = rel_diff(&a.exp(), &e);
+            assert!(r < 1e-12, "dt {dt}: {r:e}");
         }
-    }
-
-    #[test]
-    fn expm_of_rotation_generator_is_rotation() {
-        // exp([[0, -w], [w, 0]] t) = [[cos, -sin], [sin, cos]] (closed form).
-        let w = 7.3;
-        let t = 1.9;
-        let a: Mat<2> = [[0.0, -w * t], [w * t, 0.0]];
-        let e = expm(&a);
+        // exp([[0, -w], [w, 0]] t) = [[cos, -sin], [sin, cos]].
+        let (w, t) = (7.3f64, 1.9);
         let (s, c) = (w * t).sin_cos();
-        let r: Mat<2> = [[c, -s], [s, c]];
-        assert!(max_abs_diff(&e, &r) < 1e-13);
+        let r = Matrix2::new(0.0, -w * t, w * t, 0.0).exp() - Matrix2::new(c, -s, s, c);
+        assert!(r.amax() < 1e-13, "{:e}", r.amax());
     }
 
     #[test]
@@ -329,22 +106,18 @@ mod tests {
         // Diagonal A = -a_i, G = diag(g_i): Φ = e^{-a dt}, Qd = g (1 - e^{-2 a dt}) / (2 a).
         let av = [0.1, 1.0, 3.0, 10.0, 40.0, 0.01];
         let gv = [1.0, 2.0, 0.5, 3.0, 7.0, 0.2];
-        let mut a = [[0.0; 6]; 6];
-        let mut g = [[0.0; 6]; 6];
-        for i in 0..6 {
-            a[i][i] = -av[i];
-            g[i][i] = gv[i];
-        }
+        let a = Mat6::from_diagonal(&Vector6::from_column_slice(&av).map(|x| -x));
+        let g = Mat6::from_diagonal(&Vector6::from_column_slice(&gv));
         for &dt in &[1e-4, 0.01, 0.3] {
             let (phi, qd) = van_loan6(&a, &g, dt);
             for i in 0..6 {
                 let phi_ref = (-av[i] * dt).exp();
                 let q_ref = gv[i] * -(-2.0 * av[i] * dt).exp_m1() / (2.0 * av[i]);
-                assert!((phi[i][i] - phi_ref).abs() < 1e-14, "phi {i} {dt}");
+                assert!((phi[(i, i)] - phi_ref).abs() < 1e-14, "phi {i} {dt}");
                 assert!(
-                    (qd[i][i] - q_ref).abs() < 1e-12 * q_ref,
+                    (qd[(i, i)] - q_ref).abs() < 1e-12 * q_ref,
                     "qd {i} {dt}: {} vs {}",
-                    qd[i][i],
+                    qd[(i, i)],
                     q_ref
                 );
             }
@@ -353,25 +126,16 @@ mod tests {
 
     #[test]
     fn van_loan_matches_quadrature_for_coupled_system() {
-        // Q_d = ∫ e^{Aτ} G e^{Aᵀτ} dτ by composite Simpson with the Taylor
-        // reference exponential (an independent route).
+        // Q_d = ∫ e^{Aτ} G e^{Aᵀτ} dτ by composite Simpson (an independent
+        // route to the block-exponential identity).
         let a = test_matrix();
-        let mut b = [0.0; 6];
-        b[0] = 1.3;
-        b[1] = 1.3;
-        b[2] = -1.3;
-        b[3] = -1.3;
-        let mut g = [[0.0; 6]; 6];
-        for i in 0..6 {
-            for j in 0..6 {
-                g[i][j] = 0.5 * b[i] * b[j];
-            }
-        }
+        let b = Vector6::new(1.3, 1.3, -1.3, -1.3, 0.0, 0.0);
+        let g = b * b.transpose() * 0.5;
         let dt = 0.02;
         let (phi, qd) = van_loan6(&a, &g, dt);
         let n = 200;
         let h = dt / n as f64;
-        let mut acc = [[0.0; 6]; 6];
+        let mut acc = Mat6::zeros();
         for k in 0..=n {
             let w = if k == 0 || k == n {
                 1.0
@@ -380,55 +144,129 @@ mod tests {
             } else {
                 2.0
             };
-            let mut x = a;
-            for row in x.iter_mut() {
-                for v in row.iter_mut() {
-                    *v *= k as f64 * h;
-                }
-            }
-            let e = expm_taylor_reference(&x);
-            let f = matmul(&matmul(&e, &g), &transpose(&e));
-            for i in 0..6 {
-                for j in 0..6 {
-                    acc[i][j] += w * f[i][j] * h / 3.0;
-                }
-            }
+            let e = (a * (k as f64 * h)).exp();
+            acc += e * g * e.transpose() * (w * h / 3.0);
         }
-        let scale = acc.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-        assert!(
-            max_abs_diff(&qd, &acc) < 1e-9 * scale,
-            "{}",
-            max_abs_diff(&qd, &acc)
-        );
-        let mut x = a;
-        for row in x.iter_mut() {
-            for v in row.iter_mut() {
-                *v *= dt;
-            }
-        }
-        assert!(max_abs_diff(&phi, &expm_taylor_reference(&x)) < 1e-12);
+        assert!(rel_diff(&qd, &acc) < 1e-9, "{:e}", rel_diff(&qd, &acc));
+        assert!(rel_diff(&phi, &(a * dt).exp()) < 1e-14);
+    }
+
+    /// Φ and Q_d of the EV paper's road matrices (u = 20 m/s, G_q(n0) =
+    /// 256e-6 m³, a step of 20 ms: |λ|max·dt = 0.99) as the former
+    /// hand-written Padé(6,6) + LU implementation computed them.
+    const FORMER_DT: f64 = 0.02;
+    const FORMER_PHI: [f64; 36] = [
+        9.727326382852445e-1,
+        0e0,
+        0e0,
+        0e0,
+        0e0,
+        0e0,
+        -1.3971344920384408e0,
+        1e0,
+        0e0,
+        0e0,
+        -2.7802804282437693e-1,
+        8.134298876191728e-3,
+        3.120182333751669e-1,
+        0e0,
+        7.067547344594389e-1,
+        0e0,
+        0e0,
+        0e0,
+        8.031572040767931e-1,
+        2.9324526554057073e-1,
+        0e0,
+        7.067547344594389e-1,
+        2.1001552932671375e-1,
+        -4.685874040377052e-3,
+        -1.3698671303237124e0,
+        0e0,
+        0e0,
+        0e0,
+        7.21971957175689e-1,
+        8.134298876192148e-3,
+        1.648092354434175e2,
+        0e0,
+        0e0,
+        0e0,
+        -1.997777051506357e1,
+        2.3748877674232866e-2,
+    ];
+    const FORMER_QD: [f64; 36] = [
+        1.966430068746814e-5,
+        5.572395143288881e-7,
+        -1.3565313542636307e-5,
+        8.678525800092618e-7,
+        -1.9107061173139103e-5,
+        2.0027315031114082e-3,
+        5.572395143288881e-7,
+        3.2715030053876367e-6,
+        -1.7088309938987241e-6,
+        -3.205687721664264e-6,
+        2.7142634910589537e-6,
+        -3.291924956277328e-4,
+        -1.3565313542636307e-5,
+        -1.7088309938987241e-6,
+        9.936144901014928e-6,
+        6.832478603738304e-7,
+        1.1856482548737418e-5,
+        -1.2185751335739882e-3,
+        8.678525800092618e-7,
+        -3.205687721664264e-6,
+        6.832478603738304e-7,
+        3.2698708251860645e-6,
+        -4.07354030167372e-6,
+        4.6641586976131383e-4,
+        -1.9107061173139103e-5,
+        2.7142634910589537e-6,
+        1.1856482548737418e-5,
+        -4.07354030167372e-6,
+        2.1821324664198124e-5,
+        -2.331923998739151e-3,
+        2.0027315031114082e-3,
+        -3.291924956277328e-4,
+        -1.2185751335739882e-3,
+        4.6641586976131383e-4,
+        -2.331923998739151e-3,
+        2.506345071353572e-1,
+    ];
+
+    #[test]
+    fn van_loan_matches_the_former_implementation() {
+        let (a, b0) =
+            super::super::paper::paper_four_wheel_matrices(20.0, 0.011, 0.1, 256e-6, 2.305, 1.398);
+        let a = Mat6::from_fn(|i, j| a[i][j]);
+        let b = Vector6::from_column_slice(&b0);
+        let g = b * b.transpose() * 0.5;
+        let (phi, qd) = van_loan6(&a, &g, FORMER_DT);
+        let phi_old = Mat6::from_row_slice(&FORMER_PHI);
+        let qd_old = Mat6::from_row_slice(&FORMER_QD);
+        let (rp, rq) = (rel_diff(&phi, &phi_old), rel_diff(&qd, &qd_old));
+        assert!(rp < 1e-12 && rq < 1e-12, "Φ {rp:e}, Q_d {rq:e}");
     }
 
     #[test]
-    fn psd_cholesky_reconstructs_rank_deficient_matrix() {
-        // Q = V Vᵀ with V 6×4 (rank 4).
-        let v = [
-            [1.0, 0.2, 0.0, 0.3],
-            [1.0, 0.2, 0.0, 0.3],
-            [0.5, -1.0, 2.0, 0.0],
-            [0.0, 0.0, 1.0, 1.0],
-            [-0.4, 0.7, 0.1, 0.0],
-            [0.3, 0.3, 0.3, 0.3],
-        ];
-        let mut q = [[0.0; 6]; 6];
-        for i in 0..6 {
-            for j in 0..6 {
-                q[i][j] = (0..4).map(|k| v[i][k] * v[j][k]).sum();
-            }
-        }
-        let l = psd_cholesky(&q);
-        let r = matmul(&l, &transpose(&l));
-        assert!(l.iter().flatten().all(|x| x.is_finite()));
-        assert!(max_abs_diff(&q, &r) < 1e-6, "{}", max_abs_diff(&q, &r));
+    fn psd_sqrt_reconstructs_a_rank_deficient_matrix_without_noise_in_its_null_space() {
+        // Q = V Vᵀ with V 6×4 (rank 4); rows 0 and 1 equal, so e0 − e1 is a
+        // null direction.
+        let v = SMatrix::<f64, 6, 4>::from_row_slice(&[
+            1.0, 0.2, 0.0, 0.3, //
+            1.0, 0.2, 0.0, 0.3, //
+            0.5, -1.0, 2.0, 0.0, //
+            0.0, 0.0, 1.0, 1.0, //
+            -0.4, 0.7, 0.1, 0.0, //
+            0.3, 0.3, 0.3, 0.3,
+        ]);
+        let q = v * v.transpose();
+        let f = psd_sqrt(&q);
+        assert!(f.iter().all(|x| x.is_finite()));
+        let r = rel_diff(&(f * f.transpose()), &q);
+        assert!(r < 1e-13, "{r:e}");
+        // Two zero columns (rank 4) and no variance along e0 − e1.
+        let zero_cols = (0..6).filter(|&j| f.column(j).amax() == 0.0).count();
+        assert_eq!(zero_cols, 2);
+        let null = (f.row(0) - f.row(1)).amax();
+        assert!(null < 1e-14, "{null:e}");
     }
 }

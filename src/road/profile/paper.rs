@@ -50,7 +50,11 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use super::linalg::{Mat, matvec, psd_cholesky, van_loan6};
+use super::linalg::{Mat6, psd_sqrt, van_loan6};
+use rapier3d_f64::na::Vector6;
+
+/// A 6×6 matrix as rows.
+type Mat<const N: usize> = [[f64; N]; N];
 
 /// A and B0 of the EV paper, eq. 15, exactly as printed, for speed `u_mps`,
 /// low cutoff `nc` and reference `n0` [cycles/m], roughness `gq_n0_m3`
@@ -93,9 +97,9 @@ pub(crate) struct PaperFourWheel {
     l: f64,
     b: f64,
     state: [f64; 6],
-    /// Cache of (u bits, dt bits) → (substeps, Φ, L) over one substep,
-    /// with L Lᵀ = Q_d.
-    cache: Option<(u64, u64, usize, Mat<6>, Mat<6>)>,
+    /// Cache of (u bits, dt bits) → (substeps, Φ, F) over one substep,
+    /// with F Fᵀ = Q_d.
+    cache: Option<(u64, u64, usize, Mat6, Mat6)>,
     rng: ChaCha8Rng,
 }
 
@@ -138,26 +142,16 @@ impl PaperFourWheel {
             let h = dt / n_sub as f64;
             let (a, b0) =
                 paper_four_wheel_matrices(u, self.nc, self.n0, self.gq_n0, self.l, self.b);
-            let mut g = [[0.0; 6]; 6];
-            for i in 0..6 {
-                for j in 0..6 {
-                    g[i][j] = 0.5 * b0[i] * b0[j];
-                }
-            }
-            let (phi, qd) = van_loan6(&a, &g, h);
-            self.cache = Some((key.0, key.1, n_sub, phi, psd_cholesky(&qd)));
+            let a = Mat6::from_fn(|i, j| a[i][j]);
+            let b0 = Vector6::from_column_slice(&b0);
+            let (phi, qd) = van_loan6(&a, &(b0 * b0.transpose() * 0.5), h);
+            self.cache = Some((key.0, key.1, n_sub, phi, psd_sqrt(&qd)));
         }
-        let (_, _, n_sub, phi, l) = self.cache.as_ref().expect("cache set above");
+        let (_, _, n_sub, phi, f) = self.cache.as_ref().expect("cache set above");
         for _ in 0..*n_sub {
-            let mut xi = [0.0; 6];
-            for v in xi.iter_mut() {
-                *v = self.rng.sample(StandardNormal);
-            }
-            let mean = matvec(phi, &self.state);
-            let noise = matvec(l, &xi);
-            for i in 0..6 {
-                self.state[i] = mean[i] + noise[i];
-            }
+            let xi = Vector6::from_fn(|_, _| self.rng.sample(StandardNormal));
+            let x = phi * Vector6::from_column_slice(&self.state) + f * xi;
+            self.state.copy_from_slice(x.as_slice());
         }
     }
 }
