@@ -345,16 +345,55 @@ fn main() {
         );
         for (o, p) in POINTS.iter().enumerate() {
             let (pk, fpk) = band_max(&c, o, 1.0, 10.0);
-            let (hi, _) = band_max(&c, o, 10.0, 100.0);
+            let (hi, fhi) = band_max(&c, o, 10.0, 100.0);
             println!(
-                "{:<16} {:<16} {:>8.2} {:>8.2} @{:>5.2} {:>8.2} {:>14.2}",
+                "{:<16} {:<16} {:>8.2} {:>8.2} @{:>5.2} {:>8.2} {:>7.2} @{:>6.2}",
                 input,
                 p,
                 at(&c, o, 0.1),
                 pk,
                 fpk,
                 at(&c, o, 4.0),
-                hi
+                hi,
+                fhi
+            );
+        }
+    }
+    // The paper's input (§4.1.2): the rotor's other five DOF free and "the
+    // corresponding tire fixed to the ground" (its rim held at the static
+    // pose; inputs *_rotor_z_tyre_fixed).
+    println!(
+        "\nThe paper's input: rotor's other DOF free, that rim fixed (inputs *_rotor_z_tyre_fixed), dB:"
+    );
+    println!(
+        "{:<22} {:<16} {:>8} {:>16} {:>8} {:>20}",
+        "input", "output", "0.1 Hz", "peak 1-10 Hz", "4 Hz", "max >10 Hz"
+    );
+    for (fig, input, label) in [
+        (16, "rr_rotor_z_tyre_fixed", "right rear"),
+        (17, "mr_rotor_z_tyre_fixed", "right middle"),
+        (18, "fr_rotor_z_tyre_fixed", "right front"),
+    ] {
+        let c = input_figure(
+            &out,
+            &freqs,
+            fig,
+            input,
+            &format!("Fig. {fig}: input at the {label} rotor (other DOF free, rim fixed), 85 N/mm"),
+        );
+        for (o, p) in POINTS.iter().enumerate() {
+            let (pk, fpk) = band_max(&c, o, 1.0, 10.0);
+            let (hi, fhi) = band_max(&c, o, 10.0, 100.0);
+            println!(
+                "{:<22} {:<16} {:>8.2} {:>8.2} @{:>5.2} {:>8.2} {:>11.2} @{:>6.2}",
+                input,
+                p,
+                at(&c, o, 0.1),
+                pk,
+                fpk,
+                at(&c, o, 4.0),
+                hi,
+                fhi
             );
         }
     }

@@ -17,7 +17,7 @@
 //! motion `p` of a free body along a direction `e` (`B₀ = −Tᵀ K e`,
 //! `B₁ = −Tᵀ C e`, `B₂ = −Tᵀ M e`; the body's other five DOF are held, or,
 //! with `others = "free"`, kept in `T` under the extra constraint row
-//! `eᵀ q = 0`). Outputs:
+//! `eᵀ q = 0`; its `fixed` bodies are held at their pose). Outputs:
 //! any sensor channel, differentiated the same way. Element internal states
 //! (relaxation, drive currents) are held at their current values.
 
@@ -197,6 +197,22 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
     let mut held = vec![false; n];
     let mut along: Vec<(usize, DVec3)> = Vec::new();
     for &k in &in_idx {
+        // Bodies held still while this input is applied.
+        for &b in &w.inputs[k].fixed {
+            let off = w.body_dof(b).expect("fixed body is free");
+            for h in &mut held[off..off + 6] {
+                *h = true;
+            }
+            if let Some(l) = w.loops.iter().find(|l| l.body1 == b || l.body2 == b) {
+                return Err(Error::input(
+                    &model_path,
+                    format!(
+                        "input '{}': a fixed body cannot be part of loop '{}'",
+                        w.inputs[k].name, l.name
+                    ),
+                ));
+            }
+        }
         if let InputKind::Prescribed {
             body,
             direction,

@@ -550,12 +550,18 @@ pub enum InputDesc {
     /// direction; an acceleration input [m/s²]. `others`: what the body's
     /// other five DOF do (`"held"`, the default: the body moves
     /// kinematically; `"free"`: they move under the forces on the body, as a
-    /// motion on one DOF in ADAMS does).
+    /// motion on one DOF in ADAMS does). `fixed`: links held still meanwhile.
     PrescribedMotion {
         link: String,
         direction: [f64; 3],
         #[serde(default)]
         others: PrescribedOthers,
+        /// Links of free bodies held at their current pose while this input
+        /// drives the model (e.g. the excited wheel's rim and tyre "fixed to
+        /// the ground", as in the six-by-six paper's transmissibility test);
+        /// empty by default.
+        #[serde(default)]
+        fixed: Vec<String>,
     },
     /// A named value with no action of its own, read by elements (e.g. a
     /// hub motor's torque demand [N m]) and written by the `[driver]` or a

@@ -36,6 +36,9 @@ pub enum InputKind {
 pub struct InputSpec {
     pub name: String,
     pub kind: InputKind,
+    /// Free bodies held at their current pose while this input drives the
+    /// model (a prescribed motion's `fixed` links; empty otherwise).
+    pub fixed: Vec<usize>,
 }
 
 /// A loop-closing joint.
@@ -690,6 +693,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 ))
             }
         };
+        let mut fixed = Vec::new();
         let kind = match inp {
             InputDesc::Force {
                 link,
@@ -780,6 +784,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 link,
                 direction,
                 others,
+                fixed: fixed_links,
             } => {
                 let lf = model.resolve_link(link, &what)?;
                 if model.bodies[lf.body].parent != BodyParent::Free {
@@ -789,6 +794,18 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                             "{what}: prescribed motion needs a free body (a link below a floating joint); '{link}' is not one"
                         ),
                     ));
+                }
+                for l in fixed_links {
+                    let lfx = model.resolve_link(l, &format!("{what}.fixed"))?;
+                    if model.bodies[lfx.body].parent != BodyParent::Free || lfx.body == lf.body {
+                        return Err(Error::input(
+                            &model.path,
+                            format!(
+                                "{what}.fixed: '{l}' must be a free body (a link below a floating joint) other than the driven link '{link}'"
+                            ),
+                        ));
+                    }
+                    fixed.push(lfx.body);
                 }
                 InputKind::Prescribed {
                     body: lf.body,
@@ -801,6 +818,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
         inputs.push(InputSpec {
             name: name.clone(),
             kind,
+            fixed,
         });
     }
 

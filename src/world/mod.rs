@@ -371,7 +371,8 @@ impl World {
     /// position becomes `base + d·u` with `u` the input's value (set it to
     /// the displacement at the end of each step), its velocity follows from
     /// the positions. With held other DOF the body is kinematic; with free
-    /// ones only its centre of mass along `d` is driven (see `step`). For
+    /// ones only its centre of mass along `d` is driven (see `step`). The
+    /// input's `fixed` bodies become kinematic at their current pose. For
     /// time-domain checks of FRFs.
     pub fn activate_prescribed(&mut self, k: usize) -> Result<()> {
         let InputKind::Prescribed {
@@ -385,6 +386,15 @@ impl World {
                 format!("input '{}' is not a prescribed motion", self.inputs[k].name),
             ));
         };
+        // Fixed bodies: kinematic at their current pose (zero direction).
+        for b in self.inputs[k].fixed.clone() {
+            let h = self.handles[b];
+            let base = *self.phys.bodies[h].position();
+            self.phys.bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
+            self.phys.bodies[h].set_linvel(DVec3::ZERO, true);
+            self.phys.bodies[h].set_angvel(DVec3::ZERO, true);
+            self.prescribed.push((k, b, DVec3::ZERO, base));
+        }
         if free {
             let base = self.states[body].pose.translation.dot(direction);
             self.prescribed_free.push((k, body, direction, base));
