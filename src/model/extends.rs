@@ -7,16 +7,56 @@
 //! replaces the base's table whole; any other value replaces the base's. An optional top-level `remove = ["loops.fl_ball", …]` lists dotted
 //! keys deleted from the base before the merge (a key that is not there is
 //! an error). A base may itself extend another (up to 8 levels; a cycle is an
-//! error). The base's `[model] urdf` is re-anchored to the extending file's
-//! folder, so the URDF is found wherever the base lives; other relative paths
-//! (a road CSV) are resolved from the extending file's folder. `--set`
-//! overrides apply after the merge.
+//! error). Every relative path a base names is written relative to the base's
+//! own folder; before the merge it is re-anchored to the top file's folder
+//! (where the loader resolves paths), so the files are found wherever the
+//! base lives: `[model] urdf`, every element's `tir` (the `.tir` of a
+//! `magic_formula` tyre) and a csv road's `[road] profile.path`
+//! ([`PATH_KEYS`]). Paths the extending file writes itself stay relative to
+//! it; absolute paths stay as they are. `--set` overrides apply after the
+//! merge (a path given there is relative to the top file).
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// Maximum depth of an `extends` chain.
 const MAX_DEPTH: usize = 8;
+
+/// The path-valued keys of a description, relative to the file that writes
+/// them: `[model] urdf`, `elements.*.tir`, `[road] profile.path` (csv road).
+pub const PATH_KEYS: [&str; 3] = ["model.urdf", "elements.*.tir", "road.profile.path"];
+
+/// Prefixes every relative path of [`PATH_KEYS`] in `table` with `rel`.
+fn reanchor_paths(table: &mut toml::Table, rel: &Path) {
+    let fix = |v: &mut toml::Value| {
+        if let toml::Value::String(p) = v {
+            if Path::new(p.as_str()).is_relative() {
+                *p = rel.join(p.as_str()).to_string_lossy().into_owned();
+            }
+        }
+    };
+    if let Some(toml::Value::Table(m)) = table.get_mut("model") {
+        if let Some(u) = m.get_mut("urdf") {
+            fix(u);
+        }
+    }
+    if let Some(toml::Value::Table(els)) = table.get_mut("elements") {
+        for (_, e) in els.iter_mut() {
+            if let toml::Value::Table(e) = e {
+                if let Some(t) = e.get_mut("tir") {
+                    fix(t);
+                }
+            }
+        }
+    }
+    if let Some(toml::Value::Table(r)) = table.get_mut("road") {
+        if let Some(toml::Value::Table(p)) = r.get_mut("profile") {
+            if let Some(path) = p.get_mut("path") {
+                fix(path);
+            }
+        }
+    }
+}
 
 /// Whether a parsed description table extends another.
 pub fn extends(table: &toml::Table) -> bool {
@@ -39,13 +79,9 @@ fn resolve_at(
     bases: &mut Vec<PathBuf>,
     depth: usize,
 ) -> Result<toml::Table> {
-    // The URDF path as written is relative to this file; make it relative to the top file.
+    // Paths as written are relative to this file; make them relative to the top file.
     if !rel.as_os_str().is_empty() {
-        if let Some(toml::Value::Table(m)) = table.get_mut("model") {
-            if let Some(toml::Value::String(u)) = m.get_mut("urdf") {
-                *u = rel.join(&*u).to_string_lossy().into_owned();
-            }
-        }
+        reanchor_paths(&mut table, rel);
     }
     let Some(ext) = table.remove("extends") else {
         return Ok(table);
@@ -182,7 +218,10 @@ mod tests {
         std::fs::create_dir_all(&sub).unwrap();
         std::fs::write(
             sub.join("base.toml"),
-            "[model]\nurdf = \"../u/v.urdf\"\nname = \"b\"\n[x]\nk = 1\n",
+            "[model]\nurdf = \"../u/v.urdf\"\nname = \"b\"\n[x]\nk = 1\n\
+             [elements.t]\ntype = \"magic_formula\"\ntir = \"tyres/t.tir\"\n\
+             [elements.u]\ntype = \"magic_formula\"\ntir = \"/abs/u.tir\"\n\
+             [road]\nprofile = { type = \"csv\", path = \"r.csv\" }\n",
         )
         .unwrap();
         std::fs::write(
@@ -198,6 +237,21 @@ mod tests {
             Path::new(model["urdf"].as_str().unwrap()),
             Path::new("sub").join("../u/v.urdf")
         );
+        // Every relative path of the base is re-anchored to its folder; absolute ones stay.
+        let els = m["elements"].as_table().unwrap();
+        assert_eq!(
+            Path::new(els["t"]["tir"].as_str().unwrap()),
+            Path::new("sub").join("tyres/t.tir")
+        );
+        assert_eq!(els["u"]["tir"].as_str(), Some("/abs/u.tir"));
+        assert_eq!(
+            Path::new(m["road"]["profile"]["path"].as_str().unwrap()),
+            Path::new("sub").join("r.csv")
+        );
+        // A path the extending file writes itself stays relative to it.
+        let top2 = table("extends = \"mid.toml\"\n[road]\nprofile = { type = \"csv\", path = \"mine.csv\" }\n");
+        let (m2, _) = resolve(&d.join("top.toml"), top2).unwrap();
+        assert_eq!(m2["road"]["profile"]["path"].as_str(), Some("mine.csv"));
         assert_eq!(m["x"].as_table().unwrap()["k"].as_integer(), Some(2));
         assert_eq!(m["x"].as_table().unwrap()["c"].as_integer(), Some(3));
         assert!(!model.contains_key("name"), "removed before the merge");
