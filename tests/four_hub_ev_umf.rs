@@ -78,8 +78,20 @@ fn drive_flux_linkage_is_the_air_gap_models() {
         let psi_gap = am.pm_flux_linkage();
         let rel = cfg.motor.psi_f / psi_gap - 1.0;
         let k0 = k_mag(&am, p, 0.0);
+        // At the design torque: the sizing's peak (269.4 N m) for the sized
+        // machine, the rated 450 N m for the reference machine.
+        let t_design = if geo.stack_length_m < 0.05 { 269.39 } else { 450.0 };
+        let i_design = t_design / (1.5 * p * cfg.motor.psi_f);
+        let k1 = k_mag(&am, p, i_design);
         println!(
-            "{path}: l = {:.1} mm, psi_f drive {:.5} Wb, air gap {psi_gap:.5} Wb ({:+.3} %), \
+            "  k_mag at {t_design} N m ({:.1} A RMS) = {:.3} MN/m; k_b - k_mag = {:.3} / {:.3} MN/m",
+            i_design / std::f64::consts::SQRT_2,
+            k1 * 1e-6,
+            (k_b - k0) * 1e-6,
+            (k_b - k1) * 1e-6
+        );
+        println!(
+            "{path}: l = {:.1} mm, psi_f drive {:.6} Wb, air gap {psi_gap:.6} Wb ({:+.3} %), \
              k_mag(0 A) = {:.3} MN/m, k_b = {:.2} MN/m",
             geo.stack_length_m * 1e3,
             cfg.motor.psi_f,
@@ -87,7 +99,12 @@ fn drive_flux_linkage_is_the_air_gap_models() {
             k0 * 1e-6,
             k_b * 1e-6
         );
-        assert!(rel.abs() < 2e-3, "{path}: drive psi_f off by {rel:e}");
+        // The sized machine takes ψ_f from this air-gap model (to 6 digits);
+        // the 450 N m machine's drive ψ_f comes from its rated point (the
+        // six-by-six paper's 450 N m at 57.7 A RMS), which its air-gap
+        // geometry reproduces to 0.3 %.
+        let tol = if geo.stack_length_m < 0.05 { 1e-5 } else { 5e-3 };
+        assert!(rel.abs() < tol, "{path}: drive psi_f off by {rel:e}");
         assert!(k0 > 0.0);
     }
 }
