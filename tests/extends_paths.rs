@@ -86,7 +86,9 @@ fn base_paths_resolve_in_the_bases_folder() {
     // one read (a missing file there is an error naming it).
     std::fs::write(&top, format!("extends = \"{rel}\"\n{VARIANT}")).unwrap();
     let m = emvib::model::load(&top, &[]).unwrap();
-    let e = emvib::world::World::new(Arc::new(m)).err().expect("no csv beside the variant");
+    let e = emvib::world::World::new(Arc::new(m))
+        .err()
+        .expect("no csv beside the variant");
     let msg = e.to_string();
     assert!(msg.contains("road.csv"), "{msg}");
     std::fs::write(

@@ -80,7 +80,11 @@ fn drive_flux_linkage_is_the_air_gap_models() {
         let k0 = k_mag(&am, p, 0.0);
         // At the design torque: the sizing's peak (269.4 N m) for the sized
         // machine, the rated 450 N m for the reference machine.
-        let t_design = if geo.stack_length_m < 0.05 { 269.39 } else { 450.0 };
+        let t_design = if geo.stack_length_m < 0.05 {
+            269.39
+        } else {
+            450.0
+        };
         let i_design = t_design / (1.5 * p * cfg.motor.psi_f);
         let k1 = k_mag(&am, p, i_design);
         println!(
@@ -103,7 +107,11 @@ fn drive_flux_linkage_is_the_air_gap_models() {
         // the 450 N m machine's drive ψ_f comes from its rated point (the
         // six-by-six paper's 450 N m at 57.7 A RMS), which its air-gap
         // geometry reproduces to 0.3 %.
-        let tol = if geo.stack_length_m < 0.05 { 1e-5 } else { 5e-3 };
+        let tol = if geo.stack_length_m < 0.05 {
+            1e-5
+        } else {
+            5e-3
+        };
         assert!(rel.abs() < tol, "{path}: drive psi_f off by {rel:e}");
         assert!(k0 > 0.0);
     }
@@ -146,9 +154,18 @@ fn launch(umf: bool) -> LaunchMeans {
             .unwrap_or_else(|| panic!("no channel {n}"))
     };
     let corners = ["rl", "fl"];
-    let c_e: Vec<usize> = corners.iter().map(|c| ch(&format!("ecc_{c}.ez_dyn"))).collect();
-    let c_fz: Vec<usize> = corners.iter().map(|c| ch(&format!("tyre_{c}.fz"))).collect();
-    let c_a: Vec<usize> = corners.iter().map(|c| ch(&format!("rotor_acc_{c}.z"))).collect();
+    let c_e: Vec<usize> = corners
+        .iter()
+        .map(|c| ch(&format!("ecc_{c}.ez_dyn")))
+        .collect();
+    let c_fz: Vec<usize> = corners
+        .iter()
+        .map(|c| ch(&format!("tyre_{c}.fz")))
+        .collect();
+    let c_a: Vec<usize> = corners
+        .iter()
+        .map(|c| ch(&format!("rotor_acc_{c}.z")))
+        .collect();
     let c_i = ch("motor_rl.i_q");
     let c_i_fl = ch("motor_fl.i_q");
     let v0 = sensors.sample(&w);

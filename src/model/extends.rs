@@ -249,7 +249,9 @@ mod tests {
             Path::new("sub").join("r.csv")
         );
         // A path the extending file writes itself stays relative to it.
-        let top2 = table("extends = \"mid.toml\"\n[road]\nprofile = { type = \"csv\", path = \"mine.csv\" }\n");
+        let top2 = table(
+            "extends = \"mid.toml\"\n[road]\nprofile = { type = \"csv\", path = \"mine.csv\" }\n",
+        );
         let (m2, _) = resolve(&d.join("top.toml"), top2).unwrap();
         assert_eq!(m2["road"]["profile"]["path"].as_str(), Some("mine.csv"));
         assert_eq!(m["x"].as_table().unwrap()["k"].as_integer(), Some(2));
