@@ -66,6 +66,21 @@ fn k_mag(model: &AirgapModel, pole_pairs: f64, i_q_pk: f64) -> f64 {
 }
 
 #[test]
+fn the_450_nm_variants_keep_the_reference_machine_exactly() {
+    // Written out in full, these files carry exactly the presets they used
+    // to inherit, so their results (and tests/four_hub_ev_em.rs) are unchanged.
+    for path in [
+        "models/four_hub_ev_stiff_bearing.toml",
+        "models/four_hub_ev_cruise.toml",
+        "models/four_hub_ev_450nm_table1.toml",
+    ] {
+        let (cfg, geo, _) = machine_of(path);
+        assert_eq!(cfg, PmsmDriveConfig::six_by_six_iwm(), "{path}");
+        assert_eq!(geo, MachineGeometry::four_hub_ev_36s32p(), "{path}");
+    }
+}
+
+#[test]
 fn drive_flux_linkage_is_the_air_gap_models() {
     for path in [
         "models/four_hub_ev.toml",
