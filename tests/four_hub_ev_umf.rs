@@ -11,8 +11,8 @@
 
 mod common;
 use common::*;
-use emvib::drive::airgap::{AirgapModel, MachineGeometry};
-use emvib::drive::pmsm::PmsmDriveConfig;
+use emvib::machines::airgap::{AirgapModel, MachineGeometry};
+use emvib::machines::pmsm::PmsmDriveConfig;
 use emvib::sensor::SensorSet;
 use std::f64::consts::TAU;
 use std::sync::Arc;
