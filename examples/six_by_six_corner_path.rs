@@ -41,7 +41,11 @@ fn world(sets: &[String]) -> emvib::world::World {
     emvib::sim::prepare(m, true).expect("equilibrium").0
 }
 
-fn lin(sets: &[String], input: &str, outs: &[&str]) -> (emvib::world::World, linearize::LinearModel) {
+fn lin(
+    sets: &[String],
+    input: &str,
+    outs: &[&str],
+) -> (emvib::world::World, linearize::LinearModel) {
     let mut w = world(sets);
     let o: Vec<String> = outs.iter().map(|s| s.to_string()).collect();
     let lm = linearize::linearize(&mut w, &[input.to_string()], &o).expect("linearizes");
@@ -57,10 +61,11 @@ fn summary(label: &str, lm: &linearize::LinearModel, input: &str) {
     let r = frf::frf_fast(lm, input, &hi);
     for (o, p) in POINTS.iter().enumerate() {
         let d = r.db(o);
-        let (k, mx) = d
-            .iter()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |a, (k, v)| if *v > a.1 { (k, *v) } else { a });
+        let (k, mx) =
+            d.iter().enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |a, (k, v)| if *v > a.1 { (k, *v) } else { a },
+            );
         let at = |f: f64| {
             let k = hi
                 .iter()
@@ -112,7 +117,11 @@ fn main() {
         let f = lam.norm() / std::f64::consts::TAU;
         res.modes
             .iter()
-            .min_by(|x, y| (x.frequency_hz - f).abs().total_cmp(&(y.frequency_hz - f).abs()))
+            .min_by(|x, y| {
+                (x.frequency_hz - f)
+                    .abs()
+                    .total_cmp(&(y.frequency_hz - f).abs())
+            })
             .map(|m| format!("{:.2} Hz {}", m.frequency_hz, m.description))
             .unwrap_or_default()
     };
@@ -139,7 +148,7 @@ fn main() {
                     Complex64::new(lm.cq[(o, i)] - om * om * lm.ca[(o, i)], om * lm.cv[(o, i)])
                 })
                 .collect();
-            let direct = (Complex64::new(inp.d0[o] - om * om * inp.d2[o], om * inp.d1[o])) * scale;
+            let direct = Complex64::new(inp.d0[o] - om * om * inp.d2[o], om * inp.d1[o]) * scale;
             let mut terms: Vec<(Complex64, Complex64)> = Vec::new();
             let mut total = direct;
             for k in 0..n {
@@ -153,7 +162,10 @@ fn main() {
             let mut modes: Vec<(Complex64, Complex64)> = Vec::new();
             for (lam, y) in terms {
                 let key = Complex64::new(lam.re, lam.im.abs());
-                match modes.iter_mut().find(|(l, _)| (l - key).norm() < 1e-6 * key.norm().max(1.0)) {
+                match modes
+                    .iter_mut()
+                    .find(|(l, _)| (l - key).norm() < 1e-6 * key.norm().max(1.0))
+                {
                     Some(e) => e.1 += y,
                     None => modes.push((key, y)),
                 }
@@ -172,7 +184,11 @@ fn main() {
                 db(direct)
             );
             modes.sort_by(|a, b| b.1.norm().total_cmp(&a.1.norm()));
-            for (lam, y) in modes.iter().filter(|(l, _)| l.norm() / std::f64::consts::TAU >= 6.0).take(4) {
+            for (lam, y) in modes
+                .iter()
+                .filter(|(l, _)| l.norm() / std::f64::consts::TAU >= 6.0)
+                .take(4)
+            {
                 println!("      {:>7.2} dB  {}", db(*y), name_of(*lam));
             }
         }

@@ -135,7 +135,7 @@ fn main() {
             .iter()
             .enumerate()
             .filter(|(j, _)| *j != k)
-            .flat_map(|(_, g)| CORNERS.iter().flat_map(|c| (g.zero)(c)))
+            .flat_map(|(_, g)| CORNERS.iter().flat_map(move |c| (g.zero)(c)))
             .collect();
         let (_, lg) = linear(path, &sets);
         let p = lm.t.transpose() * &lg.t;
@@ -279,12 +279,60 @@ fn main() {
     let on_strut = |l: &Low| l.s_g[0] > l.s_g[1] + l.s_g[2] + l.s_g[3];
     // Table 5: (row, paper's words, ζ, f [Hz], reading A motion, reading B motion, body?).
     let table: [(usize, &str, f64, f64, &str, &str, bool); 6] = [
-        (1, "car body rotates around Z", 0.025, 0.94, "pitch", "roll", true),
-        (2, "car body rotates around X", 0.027, 1.14, "roll", "pitch", true),
-        (3, "car body translation along Y", 0.038, 1.47, "bounce", "bounce", true),
-        (4, "whole vehicle rotates around Y", 0.004, 2.26, "yaw", "yaw", false),
-        (5, "whole vehicle rotates around Z", 0.002, 2.58, "pitch", "roll", false),
-        (6, "whole vehicle rotates around X", 0.016, 4.30, "roll", "pitch", false),
+        (
+            1,
+            "car body rotates around Z",
+            0.025,
+            0.94,
+            "pitch",
+            "roll",
+            true,
+        ),
+        (
+            2,
+            "car body rotates around X",
+            0.027,
+            1.14,
+            "roll",
+            "pitch",
+            true,
+        ),
+        (
+            3,
+            "car body translation along Y",
+            0.038,
+            1.47,
+            "bounce",
+            "bounce",
+            true,
+        ),
+        (
+            4,
+            "whole vehicle rotates around Y",
+            0.004,
+            2.26,
+            "yaw",
+            "yaw",
+            false,
+        ),
+        (
+            5,
+            "whole vehicle rotates around Z",
+            0.002,
+            2.58,
+            "pitch",
+            "roll",
+            false,
+        ),
+        (
+            6,
+            "whole vehicle rotates around X",
+            0.016,
+            4.30,
+            "roll",
+            "pitch",
+            false,
+        ),
     ];
     for (reading, title) in [
         (0, "A: Y up, X longitudinal, Z lateral"),
@@ -303,7 +351,7 @@ fn main() {
             );
             let m = lows
                 .iter()
-                .filter(|l| l.class == motion && on_strut(l) == is_body)
+                .filter(|l| l.class == motion && on_strut(*l) == is_body)
                 .min_by(|x, y| (x.f - fp).abs().total_cmp(&(y.f - fp).abs()));
             match m {
                 Some(l) => println!(

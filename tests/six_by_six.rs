@@ -380,6 +380,8 @@ fn paper_input_holds_the_rim_and_the_strut_carries_the_corner_response() {
         ],
         "fr_rotor_z_tyre_fixed",
     ));
-    println!("right front corner at 10 Hz: {with:.2} dB, without the right front strut's spring and damper {without:.2} dB");
+    println!(
+        "right front corner at 10 Hz: {with:.2} dB, without the right front strut's spring and damper {without:.2} dB"
+    );
     assert!(with - without > 10.0, "{with} vs {without} dB");
 }
