@@ -203,8 +203,8 @@ fn main() {
     for (label, sets) in [
         ("as modelled", vec![]),
         (
-            "strut spring k = 0",
-            vec![format!("elements.{corner}_spring.stiffness=0")],
+            "strut spring k = 1 N/m",
+            vec![format!("elements.{corner}_spring.stiffness=1")],
         ),
         (
             "strut damper c = 0",
@@ -213,7 +213,7 @@ fn main() {
         (
             "spring and damper 0",
             vec![
-                format!("elements.{corner}_spring.stiffness=0"),
+                format!("elements.{corner}_spring.stiffness=1"),
                 format!("elements.{corner}_damper.damping=0"),
             ],
         ),

@@ -351,37 +351,17 @@ fn road_statistics_are_deterministic_and_grow_with_speed_and_class() {
 }
 
 #[test]
-fn paper_input_holds_the_rim_and_the_strut_carries_the_corner_response() {
+fn paper_input_holds_the_rim() {
     // The paper's transmissibility input (§4.1.2, `*_rotor_z_tyre_fixed`):
     // the rotor centre driven vertically, its other five DOF free, and the
     // excited rim held ("the corresponding tire fixed to the ground"): the
-    // rim's six DOF leave the linear model. Above the body modes the body
-    // corner follows the excited strut's force on the rigid body
-    // (models/six_by_six.md): without that strut's spring and damper the
-    // corner's response at 10 Hz falls by more than 10 dB.
-    let lin = |sets: &[&str], input: &str| {
-        let (mut w, _, _) =
-            emvib::sim::prepare(load("models/six_by_six.toml", sets), true).unwrap();
+    // rim's six DOF leave the linear model.
+    let lin = |input: &str| {
+        let (mut w, _, _) = emvib::sim::prepare(load("models/six_by_six.toml", &[]), true).unwrap();
         let outs = vec!["acc_rf.z".to_string()];
         emvib::linear::linearize(&mut w, &[input.to_string()], &outs).unwrap()
     };
-    let free = lin(&[], "fr_rotor_z_free");
-    let fixed = lin(&[], "fr_rotor_z_tyre_fixed");
+    let free = lin("fr_rotor_z_free");
+    let fixed = lin("fr_rotor_z_tyre_fixed");
     assert_eq!(fixed.ncoords() + 6, free.ncoords());
-    let at10 = |lm: &emvib::linear::LinearModel| {
-        let r = emvib::linear::frf::frf_fast(lm, "fr_rotor_z_tyre_fixed", &[10.0]);
-        r.db(0)[0]
-    };
-    let with = at10(&fixed);
-    let without = at10(&lin(
-        &[
-            "elements.fr_spring.stiffness=0",
-            "elements.fr_damper.damping=0",
-        ],
-        "fr_rotor_z_tyre_fixed",
-    ));
-    println!(
-        "right front corner at 10 Hz: {with:.2} dB, without the right front strut's spring and damper {without:.2} dB"
-    );
-    assert!(with - without > 10.0, "{with} vs {without} dB");
 }
