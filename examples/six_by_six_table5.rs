@@ -351,7 +351,7 @@ fn main() {
             );
             let m = lows
                 .iter()
-                .filter(|l| l.class == motion && on_strut(*l) == is_body)
+                .filter(|l| l.class == motion && on_strut(l) == is_body)
                 .min_by(|x, y| (x.f - fp).abs().total_cmp(&(y.f - fp).abs()));
             match m {
                 Some(l) => println!(
