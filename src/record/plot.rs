@@ -471,16 +471,20 @@ fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
-fn paint_text<DB: DrawingBackend>(
-    db: &mut DB,
-    target: Target,
-    (x, y): (f64, f64),
-    text: &str,
-    colour: Rgb,
-    size: f64,
-    anchor: Anchor,
-    vertical: bool,
-) -> Result<(), PlotError> {
+fn paint_text<DB: DrawingBackend>(db: &mut DB, target: Target, p: &Prim) -> Result<(), PlotError> {
+    let Prim::Text {
+        x,
+        y,
+        text,
+        colour,
+        size,
+        anchor,
+        vertical,
+    } = p
+    else {
+        return Ok(());
+    };
+    let (x, y, colour, size, vertical) = (*x, *y, *colour, *size, *vertical);
     let runs = runs(text);
     let widths: Vec<f64> = runs
         .iter()
@@ -577,24 +581,7 @@ fn paint<DB: DrawingBackend>(db: &mut DB, prims: &[Prim], target: Target) -> Res
                     }
                 }
             }
-            Prim::Text {
-                x,
-                y,
-                text,
-                colour,
-                size,
-                anchor,
-                vertical,
-            } => paint_text(
-                db,
-                target,
-                (*x, *y),
-                text,
-                *colour,
-                *size,
-                *anchor,
-                *vertical,
-            )?,
+            Prim::Text { .. } => paint_text(db, target, p)?,
             Prim::Raster { r, img } => {
                 if target == Target::Bitmap {
                     db.blit_bitmap((rx(r.x0), rx(r.y0)), (img.width, img.height), &img.rgb)
