@@ -21,6 +21,10 @@ use std::fmt::Write;
 
 const G: f64 = 9.81;
 
+/// Height of the axle-box top (accelerometer position) over the axle centre [m]
+/// (the 0.3 m tall box of the URDF).
+const AXLE_BOX_TOP_M: f64 = 0.15;
+
 /// Masses [kg] and inertias [kg m²] (about the centre of mass, x, y, z).
 struct Part {
     m: f64,
@@ -55,6 +59,11 @@ struct P {
     rotor: Part,
     motor_y: f64,
     contact_angle: f64,
+    /// Rated motor torque [N m] and pinion base radius [m] (set in main).
+    rated_torque: f64,
+    pinion_base_radius: f64,
+    /// Rated tooth force T_rated / r_bp [N].
+    rated_tooth_force: f64,
 }
 
 fn params() -> P {
@@ -137,6 +146,9 @@ fn params() -> P {
         rotor,
         motor_y: -0.05,
         contact_angle: 0.15f64.atan(),
+        rated_torque: 0.0,
+        pinion_base_radius: 0.0,
+        rated_tooth_force: 0.0,
     }
 }
 
@@ -748,6 +760,12 @@ components = 1000
 # error, efficiency 0.98 of Appendix I). Inertias for the mesh damping: the
 # bodies carrying the mesh, i.e. the pinion body (pinion + shaft + coupling
 # half, 0.052 kg m2) and the left wheelset half with the gear (51 kg m2).
+# The 3 um is the loaded static transmission error at the rated tooth force
+# F_ref = T_rated / r_bp = {tr:.1} N m / {rbp:.3} mm = {fref:.0} N and scales with
+# the transmitted load (a ground, profile-modified gear: its mesh-frequency
+# error is the tooth deflection pattern; with no torque the mesh excites
+# next to nothing). Load-independent error: --set
+# railway.gear_mesh.transmission_error_reference_force_n=0.
 [railway.gear_mesh]
 pinion_teeth = 16
 gear_teeth = 101
@@ -763,6 +781,7 @@ pinion_inertia_kg_m2 = 0.052
 gear_inertia_kg_m2 = 51.0
 transmission_error_um = [3.0]
 transmission_error_phase_deg = [0.0]
+transmission_error_reference_force_n = {fref:.1}
 backlash_um = 0.0
 efficiency = 0.98
 efficiency_power_scale_w = 100.0
@@ -772,6 +791,10 @@ efficiency_power_scale_w = 100.0
 # period 25 us (chosen); field weakening at the V_dc/sqrt(2) voltage limit;
 # 90 % of pull-out torque. Supply ablations: --set railway.drive.supply=
 # ideal_sinusoidal (no supply harmonics) or ideal_torque (no electrics).
+# Flux path: {fp_doc}
+# Coasting (a `coast` segment): zero torque with the flux held (the inverter
+# keeps switching; restart needs no re-magnetization, rotor time constant
+# L_r/R_r = 0.47 s); pulse blocking: --set railway.drive.coasting=pulse_blocking.
 # Speed loop (expected vs actual rotor speed): PI critically damped at
 # 1 rad/s on the inertia one motor drives, J_eff = M_eq (r0/N)^2 / 4 = 47.8
 # kg m2 (M_eq = 35 t + rotating parts 7.6 t), k_p = 2*1*J_eff, k_i = J_eff:
@@ -790,6 +813,8 @@ speed_kp = 95.6
 speed_ki = 47.8
 rotor_inertia = 6.0
 supply = "inverter"
+flux_path = "{fp}"
+coasting = "zero_torque_flux_held"
 
 [railway.drive.motor]
 pole_pairs = 2
@@ -860,6 +885,19 @@ trailer_car_mass_t = 34.0
             ""
         },
         ca = fe(p.contact_angle),
+        fref = p.rated_tooth_force,
+        tr = p.rated_torque,
+        rbp = 1e3 * p.pinion_base_radius,
+        fp = if rig {
+            "circular"
+        } else {
+            "hexagonal_in_field_weakening"
+        },
+        fp_doc = if rig {
+            "circular at every speed (the paper's Takahashi DTC of Fig. 3; the\n# rig checks its hysteresis bands, tests/metro_dtc.rs)."
+        } else {
+            "circular below the base speed (1782 rpm), hexagonal above it\n# (direct self control: the six-step voltage shape of a metro inverter in\n# field weakening, see crate::drive::dtc and models/metro_car.md). The paper's\n# circular DTC everywhere: --set railway.drive.flux_path=circular."
+        },
     );
     // Suspension.
     let _ = write!(
@@ -1131,6 +1169,41 @@ point = {pt}
             "[sensors.frame_{k}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = [0.0, 0.0, 0.0]\naxes = \"world\"\ncomponents = \"xyz\"\nrate_hz = {acc_rate:.1}\n\n"
         );
     }
+    // Where a test engineer mounts the accelerometers: on the axle-box tops
+    // (above the bearing, 0.15 m over the axle centre) and on the frame at
+    // the motor seats (the hanger's attachment, where the motor's reaction
+    // enters the frame) and at the gearbox suspension points (the link's
+    // upper end); lateral and vertical.
+    let _ = write!(
+        t,
+        "# Test-engineer positions: axle-box tops, frame at the motor seats and at the\n# gearbox suspension points (lateral y and vertical z).\n\n"
+    );
+    for ax in &l.axles {
+        for side in ["l", "r"] {
+            let _ = write!(
+                t,
+                "[sensors.ab{i}_{side}_top_acc]\ntype = \"point_acceleration\"\nlink = \"ab{i}_{side}\"\npoint = [0.0, 0.0, {h}]\naxes = \"world\"\ncomponents = \"yz\"\nrate_hz = {acc_rate:.1}\n\n",
+                i = ax.i,
+                h = fe(AXLE_BOX_TOP_M),
+            );
+        }
+    }
+    for ax in &l.axles {
+        let i = ax.i;
+        let k = ax.bogie;
+        let xb = l.bogies.iter().find(|b| b.0 == k).unwrap().1;
+        let a = p.gear_centre_distance;
+        let seat = arr([ax.x + ax.sigma * a - xb, p.motor_y, p.r0 - p.frame_z]);
+        let link = arr([
+            ax.x + ax.sigma * a - xb,
+            p.gear_y,
+            p.r0 + p.link_above_pinion + p.link_length - p.frame_z,
+        ]);
+        let _ = write!(
+            t,
+            "[sensors.frame_{k}_motor_seat_{i}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = {seat}\naxes = \"world\"\ncomponents = \"yz\"\nrate_hz = {acc_rate:.1}\n\n[sensors.frame_{k}_gearbox_link_{i}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = {link}\naxes = \"world\"\ncomponents = \"yz\"\nrate_hz = {acc_rate:.1}\n\n"
+        );
+    }
     if !rig {
         for (nm, x) in [("front", p.bogie_x), ("centre", 0.0), ("rear", -p.bogie_x)] {
             let _ = write!(
@@ -1163,6 +1236,12 @@ point = {pt}
                 "[sensors.drive_{k}]\ntype = \"element\"\nelement = \"drive_{k}\"\nrate_hz = 10000.0\n\n"
             );
         }
+        // Motor hanger 1 moment about the lateral axis: the stator's reaction
+        // torque where it enters the frame (tests/metro_mechanisms.rs).
+        let _ = write!(
+            t,
+            "[sensors.motor_hanger_1]\ntype = \"element\"\nelement = \"motor_hanger_1\"\noutputs = [\"ty\"]\nrate_hz = 10000.0\n\n"
+        );
     }
     let _ = write!(
         t,
@@ -1255,6 +1334,14 @@ fn main() {
     let mut p = params();
     let gm = emvib::rail::GearMesh::new(&emvib::rail::GearMeshSpec::metro_default()).unwrap();
     p.gear_centre_distance = gm.geometry().centre_distance;
+    let rated = emvib::drive::induction::rated_point(
+        &emvib::drive::induction::ImParams::metro_appendix_ii(),
+        &emvib::drive::induction::ImRating::metro_appendix_ii(),
+    )
+    .unwrap();
+    p.rated_torque = rated.torque;
+    p.pinion_base_radius = gm.geometry().base_radius_pinion;
+    p.rated_tooth_force = rated.torque / p.pinion_base_radius;
     let hertz = HertzContact::new(&HertzSpec {
         contact_angle_rad: p.contact_angle,
         ..HertzSpec::metro_default()

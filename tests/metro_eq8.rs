@@ -71,6 +71,7 @@ pinion_inertia_kg_m2 = 1.0e-7
 gear_inertia_kg_m2 = 48.0
 transmission_error_um = []
 transmission_error_phase_deg = []
+transmission_error_reference_force_n = 0.0
 backlash_um = 0.0
 efficiency = 0.98
 efficiency_power_scale_w = 100.0

@@ -104,6 +104,57 @@
 //! the fundamental; a real six-step (hexagonal flux path) would need a band
 //! of ≈ 13 % of `Ψ*`.
 //!
+//! # Hexagonal flux path in field weakening (`flux_path`)
+//! What a metro traction drive does near its voltage limit. A 1500 V metro
+//! inverter (3.3 or 6.5 kV IGBTs) is thermally limited to a device switching
+//! frequency of a few hundred Hz to about 1 kHz, so above the base speed it
+//! leaves pulse-width modulation for synchronous low-pulse-number patterns
+//! and finally the single-pulse (six-step) mode, in which the stator flux
+//! runs on a hexagon and the voltage carries the harmonics `u_k = u_1/|k|`,
+//! `k = −5, 7, −11, 13, …`. Sources: Depenbrock, "Direct self-control (DSC)
+//! of inverter-fed induction machine", IEEE Trans. PE 3(4), 1988 (the
+//! hexagonal flux trajectory as the controlled quantity, developed for
+//! traction and used in German locomotive and metro drives); Holtz &
+//! Beyer / Holtz, "Pulsewidth modulation for electronic power conversion",
+//! Proc. IEEE 82(8), 1994 (synchronous optimal modulation at low pulse
+//! numbers, reaching six-step at the voltage limit); the metro paper's own
+//! reference 13 (synchronous SVPWM overmodulation vs SHE-PWM for metro
+//! drives). The circular Takahashi DTC of the paper switches at 2.6 kHz on
+//! average at 2360 rpm (tested), beyond what such an inverter does.
+//!
+//! `hexagonal_in_field_weakening` runs DSC above the base speed: with the
+//! unit normals `n_m` at `30° + m·60°` of the hexagon sides (vertices on the
+//! active vectors, as in six-step) the flux measure is the apothem
+//! `h = max_m ψ̂·n_m` on side `m` ([`hexagon_side`]); the vector parallel to
+//! the side is applied while `h` is inside `a* ± ΔΨ`, the one 60° before
+//! (after) it when `h` is below (above) the band, and the torque comparator
+//! inserts zero vectors or reverses as in the Takahashi table
+//! ([`hexagon_table`]). The apothem reference `a* = Ψ*(ω)/1.0530` gives the
+//! hexagon the fundamental flux `Ψ*(ω)` of the circular field-weakening
+//! law ([`HEX_FUNDAMENTAL_PER_APOTHEM`]), so the torque envelope and the
+//! operating point are the circular drive's; the hexagon needs about 89 %
+//! active time at 2360 rpm, the rest are zero vectors (torque control).
+//! Below the base speed the path stays circular.
+//!
+//! **Harmonic torque of the hexagonal path.** For the hexagon traversed at
+//! constant speed the stator-flux harmonics are `ψ_k = ψ_1/(|k| k)`
+//! (`u_k = u_1/|k|`, `ψ_k = u_k/(jkω_1)`). The torque (eq. 1,
+//! `T = n_p k_r/(σL_s) Im(ψ_s* ψ_r)`, `k_r = L_m/L_r`) with a smooth rotor
+//! flux (the rotor short-circuits the harmonics) then pulsates at `6 f_1`
+//! with amplitude
+//! `T_6 = n_p k_r |ψ_1||ψ_r|/(σL_s) · √((1/25 + 1/49)² cos²δ + (1/25 − 1/49)² sin²δ)`,
+//! `δ` the load angle between stator and rotor flux — the 5th and 7th
+//! harmonic currents acting with the fundamental flux (eqs. 4–5), about
+//! 0.06 × `n_p k_r ψ²/(σL_s)`: ≈ 160 N·m at 2360 rpm (`Ψ* = 2.08 Wb`) whatever
+//! the load, against 0.3–3.4 N·m with the circular path (tested in
+//! `tests/metro_mechanisms.rs`). The 11th and 13th give `12 f_1`.
+//!
+//! **Which line is the paper's 473 Hz.** With `n_p = 2` the rotor turns at
+//! `f_r = (f_1 − f_slip)/2`, so `6 f_1 = 12 f_r + 6 f_slip`: the 6th
+//! electrical order is the paper's "12 × rotor", up by six slip frequencies
+//! (0.3 Hz at 30 N·m, 6 Hz at 600 N·m); `12 f_1` (from the 11th/13th
+//! currents, the paper's attribution) lies at 24 × rotor ≈ 945 Hz.
+//!
 //! # Band versus sampling period
 //! In one period an active vector moves the flux by up to
 //! `T_s √(2/3) V_dc = 0.031 Wb` and the torque by tens of N·m, more than the
@@ -344,6 +395,56 @@ pub fn switching_table(
     VECTORS_BY_ANGLE[(k + step) % 6]
 }
 
+/// Ratio of the fundamental flux to the apothem of a hexagonal flux path
+/// whose vertices lie on the active vectors (six-step):
+/// `ψ₁ = (9/π²) R = 9/(π² cos 30°) · a = 1.0530 a` (`R` circumradius, `a`
+/// apothem; the hexagon's fundamental from its sides traversed at constant
+/// speed, see the module doc).
+pub const HEX_FUNDAMENTAL_PER_APOTHEM: f64 = 1.053_018_7;
+
+/// Side of the hexagonal flux path and its apothem measure: `(m, h)` with
+/// `h = max_m ψ·n_m`, `n_m` the unit normal at `30° + m·60°` of the side
+/// between the vertices at `m·60°` and `(m+1)·60°`.
+pub fn hexagon_side(psi: [f64; 2]) -> (usize, f64) {
+    let mut best = (0, f64::NEG_INFINITY);
+    for m in 0..6 {
+        let a = PI / 6.0 + m as f64 * PI / 3.0;
+        let h = psi[0] * a.cos() + psi[1] * a.sin();
+        if h > best.1 {
+            best = (m, h);
+        }
+    }
+    best
+}
+
+/// Switching rule of the hexagonal flux path (Depenbrock's direct self
+/// control): on side `m` the vector parallel to the side moves the flux
+/// along it (apothem unchanged), the one 60° before it raises the apothem,
+/// the one 60° after it lowers it; the sense follows the torque command
+/// (increase: counter-clockwise, decrease: clockwise), hold gives the zero
+/// vector with the fewer commutations. `flux` is `Some(Increase/Decrease)`
+/// outside the apothem band and `None` inside it.
+pub fn hexagon_table(
+    side: usize,
+    flux: Option<FluxCommand>,
+    torque: TorqueCommand,
+    previous: SwitchState,
+) -> SwitchState {
+    let m = side % 6;
+    let step = match (torque, flux) {
+        (TorqueCommand::Hold, _) => {
+            return switching_table(0, FluxCommand::Increase, TorqueCommand::Hold, previous);
+        }
+        (TorqueCommand::Increase, None) => 2,
+        (TorqueCommand::Increase, Some(FluxCommand::Increase)) => 1,
+        (TorqueCommand::Increase, Some(FluxCommand::Decrease)) => 3,
+        (TorqueCommand::Decrease, None) => 5,
+        (TorqueCommand::Decrease, Some(FluxCommand::Increase)) => 0,
+        (TorqueCommand::Decrease, Some(FluxCommand::Decrease)) => 4,
+    };
+    VECTORS_BY_ANGLE[(m + step) % 6]
+}
+
 /// Voltage-model stator-flux observer (eq. 9), trapezoidal in the current.
 #[derive(Clone, Debug)]
 pub struct VoltageModelObserver {
@@ -409,6 +510,30 @@ pub enum SupplyMode {
     IdealTorque,
 }
 
+/// Stator-flux path above the base speed (field weakening).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FluxPath {
+    /// Circular path of the Takahashi DTC at every speed (the paper's
+    /// Fig. 3 controller).
+    Circular,
+    /// Hexagonal path above the base speed (direct self control,
+    /// Depenbrock 1988): the six-step voltage shape of a traction inverter
+    /// at its voltage limit; circular below the base speed.
+    HexagonalInFieldWeakening,
+}
+
+/// What the drive does in a `coast` segment of the speed profile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoastingMode {
+    /// The inverter keeps switching with zero torque and the flux held at
+    /// its reference (ready for traction or braking at once).
+    ZeroTorqueFluxHeld,
+    /// Pulses blocked: no stator current, no torque.
+    PulseBlocking,
+}
+
 /// Reference given to the drive at each step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DriveReference {
@@ -450,6 +575,12 @@ pub struct DtcDriveConfig {
     pub rotor_inertia: f64,
     /// Supply: inverter with DTC, or an ablation.
     pub supply: SupplyMode,
+    /// Flux path in field weakening (`circular` or
+    /// `hexagonal_in_field_weakening`).
+    pub flux_path: FluxPath,
+    /// Coasting (`zero_torque_flux_held` or `pulse_blocking`), used by the
+    /// traction-drive element in `coast` segments.
+    pub coasting: CoastingMode,
 }
 
 impl DtcDriveConfig {
@@ -476,6 +607,8 @@ impl DtcDriveConfig {
             speed_ki: wn * wn * j,
             rotor_inertia: j,
             supply: SupplyMode::Inverter,
+            flux_path: FluxPath::Circular,
+            coasting: CoastingMode::PulseBlocking,
         }
     }
 
@@ -899,9 +1032,26 @@ impl DtcDrive {
                 let psi = self.observer.update(self.u_applied, i, ts);
                 self.torque_est = self.observer.torque(i, self.np);
                 self.flux_est = psi[0].hypot(psi[1]);
-                let fc = self.flux_cmp.update(self.flux_ref, self.flux_est);
-                let tc = self.torque_cmp.update(self.torque_ref, self.torque_est);
-                let next = switching_table(sector(psi), fc, tc, self.switch);
+                let hexagonal = self.cfg.flux_path == FluxPath::HexagonalInFieldWeakening
+                    && w.abs() > self.base_speed;
+                let next = if hexagonal {
+                    // Apothem reference for the fundamental flux Ψ*(ω).
+                    let (side, h) = hexagon_side(psi);
+                    let a_ref = self.flux_ref / HEX_FUNDAMENTAL_PER_APOTHEM;
+                    let fc = if h < a_ref - self.cfg.flux_band {
+                        Some(FluxCommand::Increase)
+                    } else if h > a_ref + self.cfg.flux_band {
+                        Some(FluxCommand::Decrease)
+                    } else {
+                        None
+                    };
+                    let tc = self.torque_cmp.update(self.torque_ref, self.torque_est);
+                    hexagon_table(side, fc, tc, self.switch)
+                } else {
+                    let fc = self.flux_cmp.update(self.flux_ref, self.flux_est);
+                    let tc = self.torque_cmp.update(self.torque_ref, self.torque_est);
+                    switching_table(sector(psi), fc, tc, self.switch)
+                };
                 let c = self.switch.commutations_to(next);
                 self.switch = next;
                 self.u_applied = inverter_voltage(next, self.cfg.dc_link_voltage);
@@ -1727,6 +1877,8 @@ mod tests {
             speed_ki = 2400.0
             rotor_inertia = 6.0
             supply = "inverter"
+            flux_path = "circular"
+            coasting = "pulse_blocking"
             [motor]
             pole_pairs = 2
             r_s = 0.111

@@ -27,6 +27,16 @@
 //! constraint forces, so the mesh excitation reaches the housing, the axle
 //! and the axle boxes through the multibody.
 //!
+//! ## Transmitted load
+//! With a loaded transmission error (`transmission_error_reference_force_n`
+//! > 0) the error is scaled by the quasi-static tooth force F̄ the mesh
+//! transmits: the element low-passes k̄ (r_bp θ_p − r_bg θ_g) at every step
+//! (first order, τ_L = 20 ms: 12 mesh periods at 629 Hz, so F̄ follows the
+//! traction load and the speed loop but not the mesh or drive-harmonic
+//! vibration), starting from the value at the first step; before the first
+//! step (static equilibrium, linearization) the instantaneous value is used.
+//! Output `load` is F̄ [N].
+//!
 //! Left out: what [`crate::rail::gear_mesh`] leaves out (tooth friction,
 //! load-dependent contact ratio, helical phasing); bearing compliance (the
 //! joints are rigid).
@@ -47,7 +57,12 @@ pub struct GearMeshElement {
     pub gear_sign: f64,
     /// Layout in the housing body frame.
     pub layout: MeshLayout,
+    /// Low-passed quasi-static tooth force F̄ [N] (None before the first step).
+    pub load: Option<f64>,
 }
+
+/// Time constant τ_L of the transmitted-load filter [s].
+pub const MESH_LOAD_FILTER_TAU_S: f64 = 0.02;
 
 impl GearMeshElement {
     /// Pinion and gear phase offsets (φ₀, φ₀ r_bp/r_bg) [rad].
@@ -73,9 +88,16 @@ impl GearMeshElement {
         }
     }
 
+    /// Transmitted quasi-static tooth force F̄ [N] (see the file doc).
+    pub fn transmitted_load(&self, s: &StateView) -> f64 {
+        self.load
+            .unwrap_or_else(|| self.law.quasi_static_force(&self.mesh_state(s)))
+    }
+
     /// Mesh force at the current state.
     pub fn mesh_force(&self, s: &StateView) -> MeshForce {
-        self.law.mesh_force(&self.mesh_state(s))
+        self.law
+            .mesh_force_at_load(&self.mesh_state(s), self.transmitted_load(s))
     }
 }
 
@@ -92,6 +114,16 @@ impl ForceElement for GearMeshElement {
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
+    }
+    fn advance(&mut self, s: &StateView, dt: f64) {
+        let f = self.law.quasi_static_force(&self.mesh_state(s));
+        if !f.is_finite() {
+            return;
+        }
+        self.load = Some(match self.load {
+            None => f,
+            Some(l) => l + (dt / MESH_LOAD_FILTER_TAU_S).min(1.0) * (f - l),
+        });
     }
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let f = self.mesh_force(s);
@@ -130,6 +162,7 @@ impl ForceElement for GearMeshElement {
             "gear_torque",
             "efficiency",
             "mesh_frequency",
+            "load",
         ]
         .iter()
         .map(|s| s.to_string())
@@ -149,6 +182,7 @@ impl ForceElement for GearMeshElement {
             f.gear_torque_nm,
             f.efficiency_factor,
             fm,
+            self.transmitted_load(s),
         ]);
     }
     fn bodies(&self) -> Vec<usize> {

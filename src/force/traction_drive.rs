@@ -23,16 +23,43 @@
 //! actual (mean) rotor speed and sets the torque reference, limited to the
 //! rating envelope ("if the expected value is larger, the output
 //! electromagnetic torque is positive …; if equal, it is the load torque").
-//! A `coast` segment is "power off": the inverter is blocked and the motors
-//! carry no torque; when the profile leaves the coast the drive restarts
-//! premagnetized at the current speed (a fresh [`DtcDrive`]).
+//! A `coast` segment follows the drive's `coasting` mode
+//! ([`crate::drive::dtc::CoastingMode`]):
+//! - `zero_torque_flux_held`: the inverter keeps switching with the flux at
+//!   its reference and a zero torque reference. The three-level torque
+//!   comparator alone would hold the mean torque about 15 N·m below the
+//!   reference (it saws from `T* − ΔT` up to `T*`, see
+//!   [`crate::drive::dtc`]); in traction the speed loop absorbs that bias,
+//!   in coasting an integral torque trim does: the reference is
+//!   `T*_c = −(1/τ_c) ∫ T̄ dt` with `T̄` the step-mean motor torque (the
+//!   observer's estimate is exact in this model) and `τ_c = 50 ms`, so the
+//!   mean torque settles at zero within about 0.2 s while the supply
+//!   harmonics of the held flux remain.
+//! - `pulse_blocking`: "power off", the inverter is blocked and the motors
+//!   carry no torque; when the profile leaves the coast the drive restarts
+//!   premagnetized at the current speed (a fresh [`DtcDrive`]).
+//!
+//! Why zero torque with the flux held is the default of the shipped car:
+//! the rotor time constant `L_r/R_r = 46.54 mH / 0.099 Ω = 0.47 s` means a
+//! blocked machine needs about 1.5 s (3 τ_r) to rebuild its flux before it
+//! can make torque again, and an unmagnetized rotor at 2360 rpm must first
+//! be caught (speed search) — so metro drives that coast for a few seconds
+//! between traction and braking (as in the paper's run) keep the motors
+//! magnetized at zero torque and block the pulses only for long coasts or
+//! faults. The paper's coasting observations point the same way: the
+//! 12 × rotor line "could not disappear quickly after the power was cut
+//! off" (Fig. 6) and is weaker but present at the frame (Fig. 10), which a
+//! blocked inverter cannot produce (with no stator current there is no
+//! torque at all, the decaying rotor flux notwithstanding).
 //! `torque`: a constant torque reference per motor (rigs and tests).
 //!
 //! Linearization holds the torque at its current value (the drive's
 //! electrical states are not linearized).
 
 use super::*;
-use crate::drive::dtc::{DriveReference, DtcDrive, DtcDriveConfig, DtcError, ImDriveStep};
+use crate::drive::dtc::{
+    CoastingMode, DriveReference, DtcDrive, DtcDriveConfig, DtcError, ImDriveStep,
+};
 use crate::excitation::profile::{SpeedProfile, SpeedTarget};
 
 /// One motor: rotor joint (parent = stator body).
@@ -73,7 +100,12 @@ pub struct TractionDrive {
     /// stator frequency estimated from it [Hz].
     psi_angle: Option<f64>,
     stator_hz: f64,
+    /// Coasting with the flux held: integral torque trim [N m].
+    coast_trim: f64,
 }
+
+/// Time constant of the coasting torque trim τ_c [s].
+const COAST_TRIM_TAU_S: f64 = 0.05;
 
 impl TractionDrive {
     pub fn new(
@@ -97,6 +129,7 @@ impl TractionDrive {
             speed_ref: 0.0,
             psi_angle: None,
             stator_hz: 0.0,
+            coast_trim: 0.0,
         })
     }
 
@@ -147,8 +180,19 @@ impl ForceElement for TractionDrive {
                 profile,
                 rotor_per_vehicle,
             } => match profile.update(s.t, w_mean / *rotor_per_vehicle) {
-                SpeedTarget::Coast => None,
+                SpeedTarget::Coast => match self.cfg.coasting {
+                    CoastingMode::PulseBlocking => None,
+                    CoastingMode::ZeroTorqueFluxHeld => {
+                        let n = self.motors.len();
+                        let t_mean = self.torque[..n].iter().sum::<f64>() / n as f64;
+                        if t_mean.is_finite() {
+                            self.coast_trim -= dt / COAST_TRIM_TAU_S * t_mean;
+                        }
+                        Some(DriveReference::Torque(self.coast_trim))
+                    }
+                },
                 SpeedTarget::Track { speed_mps, .. } => {
+                    self.coast_trim = 0.0;
                     Some(DriveReference::Speed(speed_mps * *rotor_per_vehicle))
                 }
             },

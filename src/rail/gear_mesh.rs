@@ -29,7 +29,22 @@
 //! H harmonics (smooth excitation; harmonic h has amplitude
 //! 2(k_d − k_s)|sin(π h (ε_α − 1))| / (π h)).
 //! **Damping**: c = 2 ζ √(k̄ m_e), m_e = 1/(r_bp²/J_p + r_bg²/J_g).
-//! **Transmission error**: e(θ_p) = Σ_h e_h cos(h z_p θ_p + φ_h).
+//! **Transmission error**: e(θ_p) = s_L Σ_h e_h cos(h z_p θ_p + φ_h), with
+//! the load factor s_L = 1 (`transmission_error_reference_force_n = 0`: a
+//! load-independent geometric error, the same excitation with or without
+//! torque) or s_L = |F̄|/F_ref (F_ref > 0: e_h is the *loaded* static
+//! transmission error measured at the tooth force F_ref, and F̄ the
+//! quasi-static force the mesh transmits). The loaded form follows the
+//! usual reading of the static transmission error under load (Welbourn
+//! 1979; Özgüven & Houser, J. Sound Vib. 121(3), 1988; Smith, *Gear Noise
+//! and Vibration*, 2003, ch. 2–3): for ground gears with profile and lead
+//! modification the mesh-frequency error is the deflection pattern of the
+//! teeth under load, which grows in proportion to the load, while the
+//! manufacturing (no-load) error of grade 5–6 gears is a fraction of it; a
+//! mesh that transmits no torque then excites nothing but its own
+//! stiffness fluctuation times a vanishing deflection. Together with the
+//! stiffness wave (whose force fluctuation (k_m − k̄) δ is itself ∝ load)
+//! the whole mesh excitation is proportional to the transmitted load.
 //! **Efficiency** (torque loss on the gear side): the gear receives
 //! T_g = η_eff r_bg F, the pinion −r_bp F, with η_eff = η^{tanh(P/P₀)},
 //! P = F r_bp ω_p the mesh power: η when the pinion drives (traction), 1/η
@@ -69,7 +84,9 @@
 //!   J_g = 5 kg m² (webbed steel gear Ø630 × 70 mm): only the bodies that
 //!   carry the mesh spring enter m_e.
 //! - e: one harmonic of 3 µm (ground gears of ISO 1328 grade 5–6 have a few
-//!   µm of transmission error); no backlash.
+//!   µm of transmission error); no backlash. The preset keeps it
+//!   load-independent (F_ref = 0); the shipped metro car reads it as the
+//!   loaded error at the rated tooth force (see `models/metro_car.md`).
 //! - η = 0.98 (Appendix I of the reference paper), P₀ = 100 W.
 //!
 //! ## Left out
@@ -117,6 +134,10 @@ pub struct GearMeshSpec {
     pub transmission_error_um: Vec<f64>,
     /// Phase of each transmission-error harmonic [deg].
     pub transmission_error_phase_deg: Vec<f64>,
+    /// Tooth force F_ref [N] at which `transmission_error_um` is the loaded
+    /// static transmission error (the error then scales with |F̄|/F_ref);
+    /// 0: the error is load-independent.
+    pub transmission_error_reference_force_n: f64,
     /// Total backlash 2h along the line of action [µm] (0: none).
     pub backlash_um: f64,
     /// Mesh efficiency η ∈ (0, 1].
@@ -213,6 +234,7 @@ impl GearMeshSpec {
             gear_inertia_kg_m2: 5.0,
             transmission_error_um: vec![3.0],
             transmission_error_phase_deg: vec![0.0],
+            transmission_error_reference_force_n: 0.0,
             backlash_um: 0.0,
             efficiency: 0.98,
             efficiency_power_scale_w: 100.0,
@@ -367,6 +389,10 @@ impl GearMesh {
             }
             te.push((a * 1e-6, p.to_radians()));
         }
+        require_non_negative(
+            "transmission_error_reference_force_n",
+            spec.transmission_error_reference_force_n,
+        )?;
         let backlash = require_non_negative("backlash_um", spec.backlash_um)? * 1e-6;
         require_range(
             "efficiency",
@@ -468,10 +494,39 @@ impl GearMesh {
         (e, de)
     }
 
-    /// Mesh force and torques for the given state (pure function).
-    pub fn mesh_force(&self, s: &MeshState) -> MeshForce {
+    /// Load factor s_L of the transmission error for the transmitted
+    /// quasi-static tooth force F̄ [N] (1 for a load-independent error).
+    pub fn transmission_error_load_factor(&self, transmitted_force_n: f64) -> f64 {
+        let f_ref = self.spec.transmission_error_reference_force_n;
+        if f_ref > 0.0 {
+            transmitted_force_n.abs() / f_ref
+        } else {
+            1.0
+        }
+    }
+
+    /// Quasi-static tooth force k̄ (r_bp θ_p − r_bg θ_g) [N]: the force the
+    /// mesh transmits without the transmission error and stiffness wave.
+    pub fn quasi_static_force(&self, s: &MeshState) -> f64 {
         let g = &self.geometry;
-        let (e, de) = self.transmission_error(s.pinion_angle_rad);
+        self.spec.mean_mesh_stiffness_n_per_m
+            * (g.base_radius_pinion * s.pinion_angle_rad - g.base_radius_gear * s.gear_angle_rad)
+    }
+
+    /// Mesh force and torques for the given state (pure function), with a
+    /// load-dependent transmission error evaluated at the state's own
+    /// quasi-static force ([`Self::quasi_static_force`]).
+    pub fn mesh_force(&self, s: &MeshState) -> MeshForce {
+        self.mesh_force_at_load(s, self.quasi_static_force(s))
+    }
+
+    /// Mesh force and torques with the transmission error scaled for the
+    /// transmitted quasi-static tooth force F̄ [N] (see the file doc).
+    pub fn mesh_force_at_load(&self, s: &MeshState, transmitted_force_n: f64) -> MeshForce {
+        let g = &self.geometry;
+        let (e0, de0) = self.transmission_error(s.pinion_angle_rad);
+        let sl = self.transmission_error_load_factor(transmitted_force_n);
+        let (e, de) = (sl * e0, sl * de0);
         let delta =
             g.base_radius_pinion * s.pinion_angle_rad - g.base_radius_gear * s.gear_angle_rad - e;
         let delta_rate = g.base_radius_pinion * s.pinion_speed_rad_s

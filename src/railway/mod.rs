@@ -592,6 +592,7 @@ fn build_gear_mesh(
             pinion_sense: 1.0,
             helix_sign: d.helix_sign,
         },
+        load: None,
     })
 }
 
