@@ -888,16 +888,8 @@ trailer_car_mass_t = 34.0
         fref = p.rated_tooth_force,
         tr = p.rated_torque,
         rbp = 1e3 * p.pinion_base_radius,
-        fp = if rig {
-            "circular"
-        } else {
-            "hexagonal_in_field_weakening"
-        },
-        fp_doc = if rig {
-            "circular at every speed (the paper's Takahashi DTC of Fig. 3; the\n# rig checks its hysteresis bands, tests/metro_dtc.rs)."
-        } else {
-            "circular below the base speed (1782 rpm), hexagonal above it\n# (direct self control: the six-step voltage shape of a metro inverter in\n# field weakening, see crate::drive::dtc and models/metro_car.md). The paper's\n# circular DTC everywhere: --set railway.drive.flux_path=circular."
-        },
+        fp = "circular",
+        fp_doc = "circular at every speed (the paper's Takahashi DTC of Fig. 3). The\n# hexagonal field-weakening path (--set railway.drive.flux_path=\n# hexagonal_in_field_weakening) is not finished: it gives a wrong mean torque.",
     );
     // Suspension.
     let _ = write!(
@@ -1182,7 +1174,7 @@ point = {pt}
         for side in ["l", "r"] {
             let _ = write!(
                 t,
-                "[sensors.ab{i}_{side}_top_acc]\ntype = \"point_acceleration\"\nlink = \"ab{i}_{side}\"\npoint = [0.0, 0.0, {h}]\naxes = \"world\"\ncomponents = \"yz\"\nrate_hz = {acc_rate:.1}\n\n",
+                "[sensors.ab{i}_{side}_top_acc]\ntype = \"point_acceleration\"\nlink = \"ab{i}_{side}\"\npoint = [0.0, 0.0, {h}]\naxes = \"world\"\ncomponents = \"xyz\"\nrate_hz = {acc_rate:.1}\n\n",
                 i = ax.i,
                 h = fe(AXLE_BOX_TOP_M),
             );
@@ -1201,7 +1193,7 @@ point = {pt}
         ]);
         let _ = write!(
             t,
-            "[sensors.frame_{k}_motor_seat_{i}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = {seat}\naxes = \"world\"\ncomponents = \"yz\"\nrate_hz = {acc_rate:.1}\n\n[sensors.frame_{k}_gearbox_link_{i}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = {link}\naxes = \"world\"\ncomponents = \"yz\"\nrate_hz = {acc_rate:.1}\n\n"
+            "[sensors.frame_{k}_motor_seat_{i}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = {seat}\naxes = \"world\"\ncomponents = \"xyz\"\nrate_hz = {acc_rate:.1}\n\n[sensors.frame_{k}_gearbox_link_{i}_acc]\ntype = \"point_acceleration\"\nlink = \"frame_{k}\"\npoint = {link}\naxes = \"world\"\ncomponents = \"xyz\"\nrate_hz = {acc_rate:.1}\n\n"
         );
     }
     if !rig {

@@ -128,8 +128,8 @@
 //! `h = max_m ψ̂·n_m` on side `m` ([`hexagon_side`]); the vector parallel to
 //! the side is applied while `h` is inside `a* ± ΔΨ`, the one 60° before
 //! (after) it when `h` is below (above) the band, and the torque comparator
-//! inserts zero vectors or reverses as in the Takahashi table
-//! ([`hexagon_table`]). The apothem reference `a* = Ψ*(ω)/1.0530` gives the
+//! inserts zero vectors (two-level, as in DSC: the active vector in the
+//! sense of rotation or a zero vector; [`hexagon_table`]). The apothem reference `a* = Ψ*(ω)/1.0530` gives the
 //! hexagon the fundamental flux `Ψ*(ω)` of the circular field-weakening
 //! law ([`HEX_FUNDAMENTAL_PER_APOTHEM`]), so the torque envelope and the
 //! operating point are the circular drive's; the hexagon needs about 89 %
@@ -1045,7 +1045,19 @@ impl DtcDrive {
                     } else {
                         None
                     };
-                    let tc = self.torque_cmp.update(self.torque_ref, self.torque_est);
+                    // Two-level torque control as in direct self control:
+                    // the active vector in the sense of rotation or a zero
+                    // vector (reversing the flux would fight the hexagon's
+                    // own 6 f1 ripple, which exceeds the band).
+                    let tc = match (
+                        self.torque_cmp.update(self.torque_ref, self.torque_est),
+                        w > 0.0,
+                    ) {
+                        (TorqueCommand::Decrease, true) | (TorqueCommand::Increase, false) => {
+                            TorqueCommand::Hold
+                        }
+                        (c, _) => c,
+                    };
                     hexagon_table(side, fc, tc, self.switch)
                 } else {
                     let fc = self.flux_cmp.update(self.flux_ref, self.flux_est);
