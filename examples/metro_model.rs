@@ -791,7 +791,9 @@ efficiency_power_scale_w = 100.0
 # period 25 us (chosen); field weakening at the V_dc/sqrt(2) voltage limit;
 # 90 % of pull-out torque. Supply ablations: --set railway.drive.supply=
 # ideal_sinusoidal (no supply harmonics) or ideal_torque (no electrics).
-# Flux path: {fp_doc}
+# Flux path: circular at every speed (the paper's Takahashi DTC of Fig. 3). The
+# hexagonal field-weakening path (--set railway.drive.flux_path=
+# hexagonal_in_field_weakening) is not finished: it gives a wrong mean torque.
 # Coasting (a `coast` segment): zero torque with the flux held (the inverter
 # keeps switching; restart needs no re-magnetization, rotor time constant
 # L_r/R_r = 0.47 s); pulse blocking: --set railway.drive.coasting=pulse_blocking.
@@ -813,7 +815,7 @@ speed_kp = 95.6
 speed_ki = 47.8
 rotor_inertia = 6.0
 supply = "inverter"
-flux_path = "{fp}"
+flux_path = "circular"
 coasting = "zero_torque_flux_held"
 
 [railway.drive.motor]
@@ -888,8 +890,6 @@ trailer_car_mass_t = 34.0
         fref = p.rated_tooth_force,
         tr = p.rated_torque,
         rbp = 1e3 * p.pinion_base_radius,
-        fp = "circular",
-        fp_doc = "circular at every speed (the paper's Takahashi DTC of Fig. 3). The\n# hexagonal field-weakening path (--set railway.drive.flux_path=\n# hexagonal_in_field_weakening) is not finished: it gives a wrong mean torque.",
     );
     // Suspension.
     let _ = write!(

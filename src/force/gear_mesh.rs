@@ -28,8 +28,8 @@
 //! and the axle boxes through the multibody.
 //!
 //! ## Transmitted load
-//! With a loaded transmission error (`transmission_error_reference_force_n`
-//! > 0) the error is scaled by the quasi-static tooth force F̄ the mesh
+//! With a loaded transmission error (a positive
+//! `transmission_error_reference_force_n`) the error is scaled by the quasi-static tooth force F̄ the mesh
 //! transmits: the element low-passes k̄ (r_bp θ_p − r_bg θ_g) at every step
 //! (first order, τ_L = 20 ms: 12 mesh periods at 629 Hz, so F̄ follows the
 //! traction load and the speed loop but not the mesh or drive-harmonic
