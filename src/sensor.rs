@@ -11,9 +11,9 @@
 use crate::error::{Error, Result};
 use crate::force::StateView;
 use crate::math::*;
-use crate::model::description::{Axes, Components, RelComponents, SensorDesc};
 use crate::signal::decimate::Decimator;
 use crate::world::World;
+use serde::Deserialize;
 
 #[derive(Clone, Debug)]
 enum Kind {
@@ -83,6 +83,133 @@ struct Sensor {
     n_channels: usize,
 }
 
+/// Which components a vector sensor records.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Components {
+    X,
+    Y,
+    Z,
+    Xyz,
+}
+
+impl Components {
+    pub fn indices(self) -> &'static [usize] {
+        match self {
+            Components::X => &[0],
+            Components::Y => &[1],
+            Components::Z => &[2],
+            Components::Xyz => &[0, 1, 2],
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Axes {
+    /// World axes.
+    World,
+    /// The link's own axes.
+    Link,
+}
+
+/// A sensor (`type = "…"`). `rate_hz` defaults to `scenario.output_rate_hz`;
+/// a rate below the step rate is anti-alias filtered before decimation.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SensorDesc {
+    PointPosition {
+        link: String,
+        point: [f64; 3],
+        axes: Axes,
+        components: Components,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    PointVelocity {
+        link: String,
+        point: [f64; 3],
+        axes: Axes,
+        components: Components,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    PointAcceleration {
+        link: String,
+        point: [f64; 3],
+        axes: Axes,
+        components: Components,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    AngularVelocity {
+        link: String,
+        axes: Axes,
+        components: Components,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    AngularAcceleration {
+        link: String,
+        axes: Axes,
+        components: Components,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    /// Orientation of a link as roll, pitch, yaw [rad] (x, y, z components).
+    Orientation {
+        link: String,
+        components: Components,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    JointPosition {
+        joint: String,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    JointVelocity {
+        joint: String,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    /// Displacement of point 2 relative to point 1 in world axes, measured
+    /// from the URDF pose (x, y, z), or the change of their distance.
+    RelativeDisplacement {
+        link1: String,
+        point1: [f64; 3],
+        link2: String,
+        point2: [f64; 3],
+        components: RelComponents,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    /// Output channels of a force element (default: all of its channels).
+    Element {
+        element: String,
+        #[serde(default)]
+        outputs: Option<Vec<String>>,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+    /// A named input's current value (e.g. the road height under a tyre).
+    Input {
+        input: String,
+        #[serde(default)]
+        rate_hz: Option<f64>,
+    },
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RelComponents {
+    X,
+    Y,
+    Z,
+    Xyz,
+    Distance,
+}
+
 /// One output channel.
 #[derive(Clone, Debug)]
 pub struct Channel {
@@ -150,237 +277,7 @@ impl SensorSet {
                     ),
                 ));
             }
-            let link = |l: &str| m.resolve_link(l, &what);
-            let (kind, names, unit): (Kind, Vec<String>, &'static str) = match s {
-                SensorDesc::PointPosition {
-                    link: l,
-                    point,
-                    axes,
-                    components,
-                    ..
-                } => {
-                    let lf = link(l)?;
-                    let k = Kind::Pos {
-                        body: lf.body,
-                        p_b: m.point_in_body(lf, *point),
-                        rot_bl: lf.x_body_link.rotation,
-                        axes: *axes,
-                        comps: *components,
-                    };
-                    (
-                        k,
-                        comp_names(*components)
-                            .iter()
-                            .map(|c| c.to_string())
-                            .collect(),
-                        "m",
-                    )
-                }
-                SensorDesc::PointVelocity {
-                    link: l,
-                    point,
-                    axes,
-                    components,
-                    ..
-                } => {
-                    let lf = link(l)?;
-                    let k = Kind::Vel {
-                        body: lf.body,
-                        p_b: m.point_in_body(lf, *point),
-                        rot_bl: lf.x_body_link.rotation,
-                        axes: *axes,
-                        comps: *components,
-                    };
-                    (
-                        k,
-                        comp_names(*components)
-                            .iter()
-                            .map(|c| c.to_string())
-                            .collect(),
-                        "m/s",
-                    )
-                }
-                SensorDesc::PointAcceleration {
-                    link: l,
-                    point,
-                    axes,
-                    components,
-                    ..
-                } => {
-                    let lf = link(l)?;
-                    let k = Kind::Acc {
-                        body: lf.body,
-                        p_b: m.point_in_body(lf, *point),
-                        rot_bl: lf.x_body_link.rotation,
-                        axes: *axes,
-                        comps: *components,
-                        prev: None,
-                    };
-                    (
-                        k,
-                        comp_names(*components)
-                            .iter()
-                            .map(|c| c.to_string())
-                            .collect(),
-                        "m/s²",
-                    )
-                }
-                SensorDesc::AngularVelocity {
-                    link: l,
-                    axes,
-                    components,
-                    ..
-                } => {
-                    let lf = link(l)?;
-                    let k = Kind::AngVel {
-                        body: lf.body,
-                        rot_bl: lf.x_body_link.rotation,
-                        axes: *axes,
-                        comps: *components,
-                    };
-                    (
-                        k,
-                        comp_names(*components)
-                            .iter()
-                            .map(|c| c.to_string())
-                            .collect(),
-                        "rad/s",
-                    )
-                }
-                SensorDesc::AngularAcceleration {
-                    link: l,
-                    axes,
-                    components,
-                    ..
-                } => {
-                    let lf = link(l)?;
-                    let k = Kind::AngAcc {
-                        body: lf.body,
-                        rot_bl: lf.x_body_link.rotation,
-                        axes: *axes,
-                        comps: *components,
-                        prev: None,
-                    };
-                    (
-                        k,
-                        comp_names(*components)
-                            .iter()
-                            .map(|c| c.to_string())
-                            .collect(),
-                        "rad/s²",
-                    )
-                }
-                SensorDesc::Orientation {
-                    link: l,
-                    components,
-                    ..
-                } => {
-                    let lf = link(l)?;
-                    let k = Kind::Orient {
-                        body: lf.body,
-                        rot_bl: lf.x_body_link.rotation,
-                        comps: *components,
-                    };
-                    let n: Vec<String> = components
-                        .indices()
-                        .iter()
-                        .map(|&i| ["roll", "pitch", "yaw"][i].to_string())
-                        .collect();
-                    (k, n, "rad")
-                }
-                SensorDesc::JointPosition { joint, .. } => {
-                    let j = m.resolve_joint(joint, &what)?;
-                    (Kind::JointPos { joint: j }, vec![String::new()], "m|rad")
-                }
-                SensorDesc::JointVelocity { joint, .. } => {
-                    let j = m.resolve_joint(joint, &what)?;
-                    (
-                        Kind::JointVel { joint: j },
-                        vec![String::new()],
-                        "m/s|rad/s",
-                    )
-                }
-                SensorDesc::RelativeDisplacement {
-                    link1,
-                    point1,
-                    link2,
-                    point2,
-                    components,
-                    ..
-                } => {
-                    let l1 = link(link1)?;
-                    let l2 = link(link2)?;
-                    let a = (l1.body, m.point_in_body(l1, *point1));
-                    let b = (l2.body, m.point_in_body(l2, *point2));
-                    let d0 = tp(&m.bodies[b.0].x_world_body0, b.1)
-                        - tp(&m.bodies[a.0].x_world_body0, a.1);
-                    let n: Vec<String> = match components {
-                        RelComponents::X => vec!["x".into()],
-                        RelComponents::Y => vec!["y".into()],
-                        RelComponents::Z => vec!["z".into()],
-                        RelComponents::Xyz => vec!["x".into(), "y".into(), "z".into()],
-                        RelComponents::Distance => vec!["distance".into()],
-                    };
-                    (
-                        Kind::Rel {
-                            a,
-                            b,
-                            d0,
-                            comps: *components,
-                        },
-                        n,
-                        "m",
-                    )
-                }
-                SensorDesc::Element {
-                    element, outputs, ..
-                } => {
-                    let e = w
-                        .elements
-                        .iter()
-                        .position(|e| e.name() == element)
-                        .ok_or_else(|| {
-                            let names: Vec<String> =
-                                w.elements.iter().map(|e| e.name().to_string()).collect();
-                            Error::input(
-                                &m.path,
-                                format!(
-                                    "{what}: no element '{element}'{}",
-                                    crate::model::overrides::suggest(element, &names, "elements")
-                                ),
-                            )
-                        })?;
-                    let avail = w.elements[e].outputs();
-                    let chosen: Vec<String> = match outputs {
-                        None => avail.clone(),
-                        Some(list) => list.clone(),
-                    };
-                    let mut idx = Vec::new();
-                    for c in &chosen {
-                        let k = avail.iter().position(|a| a == c).ok_or_else(|| {
-                            Error::input(
-                                &m.path,
-                                format!(
-                                    "{what}: element '{element}' has no output '{c}' (outputs: {})",
-                                    avail.join(", ")
-                                ),
-                            )
-                        })?;
-                        idx.push(k);
-                    }
-                    (Kind::Element { element: e, idx }, chosen, "")
-                }
-                SensorDesc::Input { input, .. } => {
-                    let k = w
-                        .inputs
-                        .iter()
-                        .position(|i| &i.name == input)
-                        .ok_or_else(|| {
-                            Error::input(&m.path, format!("{what}: no input '{input}' in [inputs]"))
-                        })?;
-                    (Kind::Input { input: k }, vec![String::new()], "")
-                }
-            };
+            let (kind, names, unit) = resolve_sensor(w, s, &what)?;
             let nc = names.len();
             for n in names {
                 let full = if n.is_empty() {
@@ -632,4 +529,232 @@ fn sample_one(
         }
         Kind::Input { input } => out[0] = s.inputs[*input],
     }
+}
+
+/// What a sensor measures, its channel names (suffixes) and their unit.
+fn resolve_sensor(
+    w: &World,
+    s: &SensorDesc,
+    what: &str,
+) -> Result<(Kind, Vec<String>, &'static str)> {
+    let m = &w.model;
+    let link = |l: &str| m.resolve_link(l, what);
+    let r: (Kind, Vec<String>, &'static str) = match s {
+        SensorDesc::PointPosition {
+            link: l,
+            point,
+            axes,
+            components,
+            ..
+        } => {
+            let lf = link(l)?;
+            let k = Kind::Pos {
+                body: lf.body,
+                p_b: m.point_in_body(lf, *point),
+                rot_bl: lf.x_body_link.rotation,
+                axes: *axes,
+                comps: *components,
+            };
+            (k, comp_strings(*components), "m")
+        }
+        SensorDesc::PointVelocity {
+            link: l,
+            point,
+            axes,
+            components,
+            ..
+        } => {
+            let lf = link(l)?;
+            let k = Kind::Vel {
+                body: lf.body,
+                p_b: m.point_in_body(lf, *point),
+                rot_bl: lf.x_body_link.rotation,
+                axes: *axes,
+                comps: *components,
+            };
+            (k, comp_strings(*components), "m/s")
+        }
+        SensorDesc::PointAcceleration {
+            link: l,
+            point,
+            axes,
+            components,
+            ..
+        } => {
+            let lf = link(l)?;
+            let k = Kind::Acc {
+                body: lf.body,
+                p_b: m.point_in_body(lf, *point),
+                rot_bl: lf.x_body_link.rotation,
+                axes: *axes,
+                comps: *components,
+                prev: None,
+            };
+            (k, comp_strings(*components), "m/s²")
+        }
+        SensorDesc::AngularVelocity {
+            link: l,
+            axes,
+            components,
+            ..
+        } => {
+            let lf = link(l)?;
+            let k = Kind::AngVel {
+                body: lf.body,
+                rot_bl: lf.x_body_link.rotation,
+                axes: *axes,
+                comps: *components,
+            };
+            (k, comp_strings(*components), "rad/s")
+        }
+        SensorDesc::AngularAcceleration {
+            link: l,
+            axes,
+            components,
+            ..
+        } => {
+            let lf = link(l)?;
+            let k = Kind::AngAcc {
+                body: lf.body,
+                rot_bl: lf.x_body_link.rotation,
+                axes: *axes,
+                comps: *components,
+                prev: None,
+            };
+            (k, comp_strings(*components), "rad/s²")
+        }
+        SensorDesc::Orientation {
+            link: l,
+            components,
+            ..
+        } => {
+            let lf = link(l)?;
+            let k = Kind::Orient {
+                body: lf.body,
+                rot_bl: lf.x_body_link.rotation,
+                comps: *components,
+            };
+            let n: Vec<String> = components
+                .indices()
+                .iter()
+                .map(|&i| ["roll", "pitch", "yaw"][i].to_string())
+                .collect();
+            (k, n, "rad")
+        }
+        SensorDesc::JointPosition { joint, .. } => {
+            let j = m.resolve_joint(joint, what)?;
+            (Kind::JointPos { joint: j }, vec![String::new()], "m|rad")
+        }
+        SensorDesc::JointVelocity { joint, .. } => {
+            let j = m.resolve_joint(joint, what)?;
+            (
+                Kind::JointVel { joint: j },
+                vec![String::new()],
+                "m/s|rad/s",
+            )
+        }
+        SensorDesc::RelativeDisplacement {
+            link1,
+            point1,
+            link2,
+            point2,
+            components,
+            ..
+        } => relative_sensor(w, what, (link1, *point1), (link2, *point2), *components)?,
+        SensorDesc::Element {
+            element, outputs, ..
+        } => element_sensor(w, what, element, outputs.as_deref())?,
+        SensorDesc::Input { input, .. } => {
+            let k = w
+                .inputs
+                .iter()
+                .position(|i| &i.name == input)
+                .ok_or_else(|| {
+                    Error::input(&m.path, format!("{what}: no input '{input}' in [inputs]"))
+                })?;
+            (Kind::Input { input: k }, vec![String::new()], "")
+        }
+    };
+    Ok(r)
+}
+
+/// A `relative_displacement` sensor between two link points.
+fn relative_sensor(
+    w: &World,
+    what: &str,
+    (link1, point1): (&str, [f64; 3]),
+    (link2, point2): (&str, [f64; 3]),
+    components: RelComponents,
+) -> Result<(Kind, Vec<String>, &'static str)> {
+    let m = &w.model;
+    let l1 = m.resolve_link(link1, what)?;
+    let l2 = m.resolve_link(link2, what)?;
+    let a = (l1.body, m.point_in_body(l1, point1));
+    let b = (l2.body, m.point_in_body(l2, point2));
+    let d0 = tp(&m.bodies[b.0].x_world_body0, b.1) - tp(&m.bodies[a.0].x_world_body0, a.1);
+    let n: Vec<String> = match components {
+        RelComponents::X => vec!["x".into()],
+        RelComponents::Y => vec!["y".into()],
+        RelComponents::Z => vec!["z".into()],
+        RelComponents::Xyz => vec!["x".into(), "y".into(), "z".into()],
+        RelComponents::Distance => vec!["distance".into()],
+    };
+    Ok((
+        Kind::Rel {
+            a,
+            b,
+            d0,
+            comps: components,
+        },
+        n,
+        "m",
+    ))
+}
+
+/// An `element` sensor: the chosen outputs of a force element.
+fn element_sensor(
+    w: &World,
+    what: &str,
+    element: &str,
+    outputs: Option<&[String]>,
+) -> Result<(Kind, Vec<String>, &'static str)> {
+    let m = &w.model;
+    let e = w
+        .elements
+        .iter()
+        .position(|e| e.name() == element)
+        .ok_or_else(|| {
+            let names: Vec<String> = w.elements.iter().map(|e| e.name().to_string()).collect();
+            Error::input(
+                &m.path,
+                format!(
+                    "{what}: no element '{element}'{}",
+                    crate::model::overrides::suggest(element, &names, "elements")
+                ),
+            )
+        })?;
+    let avail = w.elements[e].outputs();
+    let chosen: Vec<String> = match outputs {
+        None => avail.clone(),
+        Some(list) => list.to_vec(),
+    };
+    let mut idx = Vec::new();
+    for c in &chosen {
+        let k = avail.iter().position(|a| a == c).ok_or_else(|| {
+            Error::input(
+                &m.path,
+                format!(
+                    "{what}: element '{element}' has no output '{c}' (outputs: {})",
+                    avail.join(", ")
+                ),
+            )
+        })?;
+        idx.push(k);
+    }
+    Ok((Kind::Element { element: e, idx }, chosen, ""))
+}
+
+/// Channel suffixes of vector components (`x`, `y`, `z`).
+fn comp_strings(c: Components) -> Vec<String> {
+    comp_names(c).iter().map(|c| c.to_string()).collect()
 }

@@ -32,8 +32,13 @@
 //! joints are rigid).
 
 use crate::drivetrain::{GearMesh, MeshForce, MeshLayout, MeshState};
+use crate::error::{Error, Result};
+use crate::force::build::{BuildCx, ElementKind, revolute};
 use crate::force::*;
 use crate::math::*;
+use crate::model::Model;
+use crate::rail::vehicle::{rail_err, railway, world_point};
+use serde::Deserialize;
 
 pub struct GearMeshElement {
     pub name: String,
@@ -155,4 +160,114 @@ impl ForceElement for GearMeshElement {
     fn bodies(&self) -> Vec<usize> {
         vec![self.pinion, self.gear, self.housing]
     }
+}
+/// `type = "gear_mesh"`: pinion–gear mesh of `[railway.gear_mesh]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearMeshDesc {
+    /// Revolute joint of the pinion in the gearbox housing (its parent body is
+    /// the housing; its axis is the pinion's positive sense).
+    pub pinion_joint: String,
+    /// Revolute joint between the gear (wheelset) and the housing, either
+    /// way round (housing on the axle, or gear in the housing).
+    pub gear_joint: String,
+    /// Helix hand: +1 (axial force on the gear along the pinion axis when
+    /// driving), −1, or 0 for spur gears.
+    pub helix_sign: f64,
+}
+
+impl ElementKind for GearMeshElement {
+    const TYPE: &'static str = "gear_mesh";
+    type Desc = GearMeshDesc;
+    fn build(d: &GearMeshDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        Ok(Box::new(build_gear_mesh(
+            cx.model,
+            (cx.name(), cx.group()),
+            d,
+            cx.what(),
+        )?))
+    }
+}
+
+fn build_gear_mesh(
+    model: &Model,
+    (name, group): (&str, Option<String>),
+    d: &GearMeshDesc,
+    what: &str,
+) -> Result<GearMeshElement> {
+    let r = railway(model, what)?;
+    let spec = r.gear_mesh.as_ref().ok_or_else(|| {
+        Error::input(
+            &model.path,
+            format!("{what}: gear_mesh elements need [railway.gear_mesh]"),
+        )
+    })?;
+    let law = crate::drivetrain::GearMesh::new(spec).map_err(|e| rail_err(model, what, e))?;
+    let (pj, a_p, housing, pinion) = revolute(model, &d.pinion_joint, what)?;
+    let (gj, a_g, gp, gc) = revolute(model, &d.gear_joint, what)?;
+    let (gear, gear_is_parent) = if gc == housing {
+        (gp, true)
+    } else if gp == housing {
+        (gc, false)
+    } else {
+        return Err(Error::input(
+            &model.path,
+            format!(
+                "{what}: gear_joint '{}' must connect the gear to the pinion's housing '{}'",
+                d.gear_joint, model.bodies[housing].name
+            ),
+        ));
+    };
+    if a_p.dot(a_g).abs() < 0.9999 {
+        return Err(Error::input(
+            &model.path,
+            format!("{what}: pinion and gear axes must be parallel"),
+        ));
+    }
+    if ![-1.0, 0.0, 1.0].contains(&d.helix_sign) {
+        return Err(Error::input(
+            &model.path,
+            format!("{what}: helix_sign = {} must be -1, 0 or 1", d.helix_sign),
+        ));
+    }
+    let mj = &model.joints;
+    let pc = world_point(model, mj[pj].parent_body, mj[pj].x_parent_joint.translation);
+    let gc_w = world_point(model, mj[gj].parent_body, mj[gj].x_parent_joint.translation);
+    let mut ec = gc_w - pc;
+    ec -= a_p * a_p.dot(ec);
+    let dist = ec.length();
+    let a = law.geometry().centre_distance;
+    if (dist - a).abs() > 1e-3 {
+        return Err(Error::input(
+            &model.path,
+            format!(
+                "{what}: the pinion axis is {dist:.4} m from the gear axis, the gear pair needs the centre distance {a:.4} m; move the pinion joint"
+            ),
+        ));
+    }
+    let r_h = model.bodies[housing].x_world_body0.rotation.inverse();
+    // θ_g in the driven sense −a_p: gear rotation relative to the housing.
+    let drive_dir = -a_p;
+    let gear_sign = if gear_is_parent {
+        -a_g.dot(drive_dir)
+    } else {
+        a_g.dot(drive_dir)
+    };
+    Ok(GearMeshElement {
+        name: name.to_string(),
+        group,
+        law,
+        pinion_joint: pj,
+        gear_joint: gj,
+        housing,
+        pinion,
+        gear,
+        gear_sign: gear_sign.signum(),
+        layout: crate::drivetrain::MeshLayout {
+            centre_direction: (r_h * (ec / dist)).to_array(),
+            axis: (r_h * a_p).to_array(),
+            pinion_sense: 1.0,
+            helix_sign: d.helix_sign,
+        },
+    })
 }

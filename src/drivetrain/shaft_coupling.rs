@@ -21,8 +21,12 @@
 //! Left out: misalignment forces and moments of the coupling, backlash,
 //! the coupling's own inertia (lumped into the two shafts).
 
+use crate::error::{Error, Result};
+use crate::force::build::{BuildCx, ElementKind, revolute};
 use crate::force::*;
 use crate::math::*;
+use crate::model::Model;
+use serde::Deserialize;
 
 /// One shaft of the coupling.
 #[derive(Clone, Copy, Debug)]
@@ -67,7 +71,7 @@ impl ForceElement for ShaftCoupling {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "shaft_coupling"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -91,6 +95,83 @@ impl ForceElement for ShaftCoupling {
     fn bodies(&self) -> Vec<usize> {
         vec![self.shafts[0].child, self.shafts[1].child]
     }
+}
+
+/// `type = "shaft_coupling"`: torsional spring-damper between two shafts.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftCouplingDesc {
+    /// Revolute joint of the driving shaft (e.g. the rotor in its stator).
+    pub joint1: String,
+    /// Revolute joint of the driven shaft (e.g. the pinion in its housing);
+    /// its axis must point the same way as `joint1`'s.
+    pub joint2: String,
+    /// Torsional stiffness [N m/rad].
+    pub stiffness: f64,
+    /// Torsional damping [N m s/rad].
+    pub damping: f64,
+}
+
+impl ElementKind for ShaftCoupling {
+    const TYPE: &'static str = "shaft_coupling";
+    type Desc = ShaftCouplingDesc;
+    fn build(d: &ShaftCouplingDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        Ok(Box::new(build_coupling(
+            cx.model,
+            (cx.name(), cx.group()),
+            d,
+            cx.what(),
+        )?))
+    }
+}
+
+fn build_coupling(
+    model: &Model,
+    (name, group): (&str, Option<String>),
+    d: &ShaftCouplingDesc,
+    what: &str,
+) -> Result<ShaftCoupling> {
+    for (k, v) in [("stiffness", d.stiffness), ("damping", d.damping)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::input(
+                &model.path,
+                format!("{what}: {k} = {v} must be finite and ≥ 0"),
+            ));
+        }
+    }
+    let (j1, a1, p1, c1) = revolute(model, &d.joint1, what)?;
+    let (j2, a2, p2, c2) = revolute(model, &d.joint2, what)?;
+    if a1.dot(a2) < 0.9999 {
+        return Err(Error::input(
+            &model.path,
+            format!(
+                "{what}: the axes of '{}' and '{}' must point the same way (flip one joint axis)",
+                d.joint1, d.joint2
+            ),
+        ));
+    }
+    Ok(ShaftCoupling {
+        name: name.to_string(),
+        group,
+        shafts: [
+            Shaft {
+                joint: j1,
+                parent: p1,
+                child: c1,
+                parent_rot0: model.bodies[p1].x_world_body0.rotation,
+                axis0: a1,
+            },
+            Shaft {
+                joint: j2,
+                parent: p2,
+                child: c2,
+                parent_rot0: model.bodies[p2].x_world_body0.rotation,
+                axis0: a2,
+            },
+        ],
+        k: d.stiffness,
+        c: d.damping,
+    })
 }
 
 #[cfg(test)]

@@ -10,7 +10,9 @@
 //! Energy `½ dᵀK d − F₀·d + ½ θᵀK_r θ`. Small-deflection law: angles are rotation-vector
 //! components, exact for rotation about one bushing axis.
 
+use super::build::{BuildCx, ElementKind};
 use super::*;
+use crate::error::Result;
 
 pub struct Bushing {
     pub name: String,
@@ -51,7 +53,7 @@ impl ForceElement for Bushing {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "bushing"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -86,5 +88,72 @@ impl ForceElement for Bushing {
     }
     fn bodies(&self) -> Vec<usize> {
         vec![self.body1, self.body2]
+    }
+}
+
+/// `type = "bushing"`: 6-DOF linear bushing between two link frames.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BushingDesc {
+    pub link1: String,
+    pub link2: String,
+    /// Bushing frame origin in `link1`'s frame [m]; at the URDF pose the
+    /// frame is attached to `link2` where it coincides (no preload).
+    pub origin: [f64; 3],
+    /// Bushing frame orientation in `link1`'s frame, roll–pitch–yaw [rad]
+    /// (default: `[0, 0, 0]`).
+    #[serde(default)]
+    pub rpy: Option<[f64; 3]>,
+    /// Translational stiffness along the bushing axes [N/m].
+    pub stiffness: [f64; 3],
+    /// [N s/m]
+    pub damping: [f64; 3],
+    /// Rotational stiffness about the bushing axes [N m/rad].
+    pub rot_stiffness: [f64; 3],
+    /// [N m s/rad]
+    pub rot_damping: [f64; 3],
+    /// Force on `link2` at the URDF pose, in bushing axes [N], so that
+    /// a loaded URDF pose is a static equilibrium (default: `[0, 0, 0]`).
+    #[serde(default)]
+    pub preload: Option<[f64; 3]>,
+}
+
+impl ElementKind for Bushing {
+    const TYPE: &'static str = "bushing";
+    type Desc = BushingDesc;
+    fn build(d: &BushingDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        for x in d.preload.unwrap_or([0.0; 3]) {
+            cx.finite("preload", x)?;
+        }
+        for (k, v) in [
+            ("stiffness", d.stiffness),
+            ("damping", d.damping),
+            ("rot_stiffness", d.rot_stiffness),
+            ("rot_damping", d.rot_damping),
+        ] {
+            for x in v {
+                cx.nonneg(k, x)?;
+            }
+        }
+        let (l1, l2) =
+            cx.two_links(("link1", d.link1.as_str()), ("link2", d.link2.as_str()), "")?;
+        let m = cx.model;
+        let x_l1_f = pose_from_xyz_rpy(d.origin, d.rpy.unwrap_or([0.0; 3]));
+        let x_b1_f = l1.x_body_link * x_l1_f;
+        let x_w_f = m.bodies[l1.body].x_world_body0 * x_b1_f;
+        let x_b2_f = m.bodies[l2.body].x_world_body0.inverse() * x_w_f;
+        Ok(Box::new(Bushing {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            body1: l1.body,
+            body2: l2.body,
+            x_b1_f,
+            x_b2_f,
+            k: DVec3::from_array(d.stiffness),
+            c: DVec3::from_array(d.damping),
+            kr: DVec3::from_array(d.rot_stiffness),
+            cr: DVec3::from_array(d.rot_damping),
+            f0: DVec3::from_array(d.preload.unwrap_or([0.0; 3])),
+        }))
     }
 }

@@ -8,7 +8,10 @@
 //! and `−Q a` on the parent, both at the joint origin, so no other coordinate
 //! feels it. Energy `½ k (q − Q₀/k)²` (zero for k = 0).
 
+use super::build::{BuildCx, ElementKind};
 use super::*;
+use crate::error::Result;
+use crate::model::urdf::JointKind;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointAxisKind {
@@ -66,7 +69,7 @@ impl ForceElement for JointSpring {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "joint_spring"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -88,5 +91,51 @@ impl ForceElement for JointSpring {
     }
     fn bodies(&self) -> Vec<usize> {
         vec![self.parent, self.child]
+    }
+}
+
+/// `type = "joint_spring"`: spring-damper on a 1-DOF joint coordinate q,
+/// `Q = preload − stiffness·q − damping·q̇` (N or N m, +axis).
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpringDesc {
+    pub joint: String,
+    pub stiffness: f64,
+    pub damping: f64,
+    /// Generalized force at q = 0 (the URDF pose) [N or N m].
+    pub preload: f64,
+}
+
+impl ElementKind for JointSpring {
+    const TYPE: &'static str = "joint_spring";
+    type Desc = JointSpringDesc;
+    fn build(d: &JointSpringDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        cx.nonneg("stiffness", d.stiffness)?;
+        cx.nonneg("damping", d.damping)?;
+        cx.finite("preload", d.preload)?;
+        let j = cx.joint(&d.joint)?;
+        let mj = &cx.model.joints[j];
+        let kind = match mj.kind {
+            JointKind::Prismatic => JointAxisKind::Linear,
+            JointKind::Revolute | JointKind::Continuous => JointAxisKind::Angular,
+            k => {
+                return Err(cx.err(format!(
+                    "joint '{}' is {}, a joint_spring needs a 1-DOF joint",
+                    d.joint,
+                    k.name()
+                )));
+            }
+        };
+        Ok(Box::new(JointSpring {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            joint: j,
+            kind,
+            parent: mj.parent_body,
+            child: mj.child_body,
+            k: d.stiffness,
+            c: d.damping,
+            preload: d.preload,
+        }))
     }
 }

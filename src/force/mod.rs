@@ -10,9 +10,11 @@
 //! Forces are world-frame vectors applied at a body's centre of mass with a
 //! torque about it; [`Forces::add_at_point`] converts a force at a point.
 
+pub mod build;
 pub mod bushing;
 pub mod input_force;
 pub mod joint_spring;
+pub mod registry;
 pub mod spring_damper;
 
 use crate::math::*;
@@ -140,11 +142,49 @@ pub trait ForceElement: Send + Sync {
     /// equilibrium, before initial offsets; see [`crate::sim::prepare`]):
     /// elements that measure from the start state capture it here.
     fn set_reference(&mut self, _s: &StateView) {}
+    /// Snapshot of the internal state (drive currents and PWM events, tyre
+    /// relaxation, contact anchors, …), saved with the world
+    /// ([`crate::world::World::save_full_state`]); `None` for an element
+    /// without internal state.
+    fn save_internal(&self) -> Option<Snapshot> {
+        None
+    }
+    /// Restores a snapshot taken by [`Self::save_internal`] of this element.
+    fn restore_internal(&mut self, _s: &Snapshot) {}
     /// A condition that must stop the simulation (e.g. rotor–stator contact),
     /// found by the last [`Self::advance`]; the step fails with this message.
     fn failure(&self) -> Option<String> {
         None
     }
+}
+
+/// A controller: once per step, before the elements advance, it reads the
+/// body states and writes named inputs (a driver's torque demands). Built
+/// from its description section through [`registry::CONTROLLERS`].
+pub trait Controller: Send + Sync {
+    fn name(&self) -> &str;
+    /// Writes the inputs of the step `[t, t + dt]`.
+    fn update(&mut self, t: f64, dt: f64, bodies: &[BodyState], inputs: &mut [f64]);
+    /// Snapshot of the internal state (profile position, integrators).
+    fn save_internal(&self) -> Snapshot;
+    /// Restores a snapshot taken by [`Self::save_internal`].
+    fn restore_internal(&mut self, s: &Snapshot);
+}
+
+/// An opaque snapshot of an element's or a controller's internal state.
+pub type Snapshot = Box<dyn std::any::Any + Send + Sync>;
+
+/// The snapshot of a cloneable state, and its restore.
+pub fn snapshot<T: Clone + Send + Sync + 'static>(x: &T) -> Snapshot {
+    Box::new(x.clone())
+}
+
+/// Restores `x` from a [`snapshot`] of the same type.
+pub fn restore<T: Clone + 'static>(x: &mut T, s: &Snapshot) {
+    *x = s
+        .downcast_ref::<T>()
+        .expect("a snapshot of this element")
+        .clone();
 }
 
 /// A point fixed on a body, in the body frame.

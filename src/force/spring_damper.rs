@@ -5,7 +5,9 @@
 //! `−T u` on body 2 at p₂. Energy `½ k (L − L₀)²` [J].
 //! Degenerates (L → 0) to no force: keep the attachment points apart.
 
+use super::build::{BuildCx, ElementKind};
 use super::*;
+use crate::error::Result;
 
 pub struct SpringDamper {
     pub name: String,
@@ -44,7 +46,7 @@ impl ForceElement for SpringDamper {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "spring_damper"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -71,4 +73,79 @@ impl ForceElement for SpringDamper {
     fn bodies(&self) -> Vec<usize> {
         vec![self.a.body, self.b.body]
     }
+}
+
+/// `type = "spring_damper"`: linear spring-damper along the line between two points.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringDamperDesc {
+    pub link1: String,
+    /// Point in `link1`'s frame [m].
+    pub point1: [f64; 3],
+    pub link2: String,
+    pub point2: [f64; 3],
+    /// [N/m]
+    pub stiffness: f64,
+    /// [N s/m]
+    pub damping: f64,
+    /// Unstretched length [m]; give this or `preload`.
+    #[serde(default)]
+    pub free_length: Option<f64>,
+    /// Tension [N] at the URDF pose (negative = compression); give this or `free_length`.
+    #[serde(default)]
+    pub preload: Option<f64>,
+}
+
+impl ElementKind for SpringDamper {
+    const TYPE: &'static str = "spring_damper";
+    type Desc = SpringDamperDesc;
+    fn build(d: &SpringDamperDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        cx.nonneg("stiffness", d.stiffness)?;
+        cx.nonneg("damping", d.damping)?;
+        let l1 = cx.link(&d.link1)?;
+        let l2 = cx.link(&d.link2)?;
+        let a = BodyPoint {
+            body: l1.body,
+            p_b: cx.point(l1, d.point1),
+        };
+        let b = BodyPoint {
+            body: l2.body,
+            p_b: cx.point(l2, d.point2),
+        };
+        let len0 = (urdf_point(cx, b) - urdf_point(cx, a)).length();
+        let l0 = match (d.free_length, d.preload) {
+            (Some(l0), None) => cx.nonneg("free_length", l0)?,
+            (None, Some(p)) => {
+                cx.finite("preload", p)?;
+                if d.stiffness <= 0.0 && p != 0.0 {
+                    return Err(cx.err("a preload needs stiffness > 0"));
+                }
+                if d.stiffness > 0.0 {
+                    len0 - p / d.stiffness
+                } else {
+                    len0
+                }
+            }
+            _ => return Err(cx.err("give exactly one of free_length or preload")),
+        };
+        if len0 < 1e-9 {
+            return Err(
+                cx.err("point1 and point2 coincide at the URDF pose; the spring has no direction")
+            );
+        }
+        Ok(Box::new(SpringDamper {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            a,
+            b,
+            k: d.stiffness,
+            c: d.damping,
+            l0,
+        }))
+    }
+}
+
+/// World position of a body point at the URDF pose.
+fn urdf_point(cx: &BuildCx, p: BodyPoint) -> DVec3 {
+    tp(&cx.model.bodies[p.body].x_world_body0, p.p_b)
 }

@@ -92,52 +92,9 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
     w.update_excitation();
     w.refresh();
 
-    // Resolve inputs.
-    let mut in_idx = Vec::new();
-    for name in inputs {
-        let k = w
-            .inputs
-            .iter()
-            .position(|i| &i.name == name)
-            .ok_or_else(|| {
-                let names: Vec<String> = w.inputs.iter().map(|i| i.name.clone()).collect();
-                Error::input(
-                    &model_path,
-                    format!(
-                        "--input {name}: no such entry in [inputs] (inputs: {})",
-                        if names.is_empty() {
-                            "none".into()
-                        } else {
-                            names.join(", ")
-                        }
-                    ),
-                )
-            })?;
-        in_idx.push(k);
-    }
-    // Resolve outputs against the sensor channels.
+    let in_idx = resolve_inputs(w, inputs, &model_path)?;
     let sensors = SensorSet::new(w)?;
-    let mut out_idx = Vec::new();
-    for name in outputs {
-        let matches: Vec<usize> = sensors
-            .channels
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| &c.name == name || &c.sensor == name)
-            .map(|(k, _)| k)
-            .collect();
-        if matches.is_empty() {
-            let names: Vec<String> = sensors.channels.iter().map(|c| c.name.clone()).collect();
-            return Err(Error::input(
-                &model_path,
-                format!(
-                    "--output {name}: no sensor channel of that name{}",
-                    crate::model::overrides::suggest(name, &names, "sensors")
-                ),
-            ));
-        }
-        out_idx.extend(matches);
-    }
+    let out_idx = resolve_outputs(&sensors, outputs, &model_path)?;
 
     // Mass matrix and static forces.
     let m_full = w.mass_matrix();
@@ -154,14 +111,150 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
     };
     let residual_vec = &q0 + g0.transpose() * &lambda0;
     let static_residual = residual_vec.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (k_full, c_full) = stiffness_and_damping(w, &saved, &lambda0);
 
-    // F(q) = Q(q) + G(q)ᵀ λ₀ by central differences → K.
+    let (t, kept) = reduction_basis(w, &in_idx, &g0, &model_path)?;
+    let r = t.ncols();
+    let tt = t.transpose();
+    let m = &tt * &m_full * &t;
+    let k = &tt * &k_full * &t;
+    let c = &tt * &c_full * &t;
+    // Mass matrix must be positive definite on the free coordinates.
+    if m.clone().cholesky().is_none() {
+        return Err(Error::input(
+            &model_path,
+            "the mass matrix is singular: a massless link carries a free coordinate (give it an <inertial>)",
+        ));
+    }
+    let dof_names = w.dof_names();
+    let coord_names: Vec<String> = (0..r)
+        .map(|j| {
+            let col = t.column(j);
+            let best = (0..n)
+                .max_by(|&a, &b| col[a].abs().total_cmp(&col[b].abs()))
+                .unwrap_or(0);
+            if r == kept && g0.nrows() == 0 {
+                dof_names[best].clone()
+            } else {
+                format!("~{}", dof_names[best])
+            }
+        })
+        .collect();
+
+    let probe = Probe {
+        sensors: &sensors,
+        out_idx: &out_idx,
+    };
+    let (cq_full, cv_full, ca_full) = output_jacobians(w, &saved, &probe);
+    let full = FullMatrices {
+        m: &m_full,
+        c: &c_full,
+        k: &k_full,
+        cq: &cq_full,
+        cv: &cv_full,
+        ca: &ca_full,
+    };
+    let lin_inputs = linear_inputs(w, &in_idx, &tt, &full, &probe);
+    w.restore_state(&saved);
+    w.input_values = saved_inputs.0;
+    w.input_rates = saved_inputs.1;
+    w.update_excitation();
+    w.refresh();
+
+    Ok(LinearModel {
+        coord_names,
+        dof_names,
+        cq: &cq_full * &t,
+        cv: &cv_full * &t,
+        ca: &ca_full * &t,
+        t,
+        m,
+        c,
+        k,
+        inputs: lin_inputs,
+        output_names: out_idx
+            .iter()
+            .map(|&k| sensors.channels[k].name.clone())
+            .collect(),
+        static_residual,
+        m_full,
+    })
+}
+
+/// Indices of the named inputs.
+fn resolve_inputs(
+    w: &World,
+    inputs: &[String],
+    model_path: &std::path::Path,
+) -> Result<Vec<usize>> {
+    let mut in_idx = Vec::new();
+    for name in inputs {
+        let k = w
+            .inputs
+            .iter()
+            .position(|i| &i.name == name)
+            .ok_or_else(|| {
+                let names: Vec<String> = w.inputs.iter().map(|i| i.name.clone()).collect();
+                Error::input(
+                    model_path,
+                    format!(
+                        "--input {name}: no such entry in [inputs] (inputs: {})",
+                        if names.is_empty() {
+                            "none".into()
+                        } else {
+                            names.join(", ")
+                        }
+                    ),
+                )
+            })?;
+        in_idx.push(k);
+    }
+    Ok(in_idx)
+}
+
+/// Sensor channels of the named outputs (a sensor name gives all its channels).
+fn resolve_outputs(
+    sensors: &SensorSet,
+    outputs: &[String],
+    model_path: &std::path::Path,
+) -> Result<Vec<usize>> {
+    let mut out_idx = Vec::new();
+    for name in outputs {
+        let matches: Vec<usize> = sensors
+            .channels
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| &c.name == name || &c.sensor == name)
+            .map(|(k, _)| k)
+            .collect();
+        if matches.is_empty() {
+            let names: Vec<String> = sensors.channels.iter().map(|c| c.name.clone()).collect();
+            return Err(Error::input(
+                model_path,
+                format!(
+                    "--output {name}: no sensor channel of that name{}",
+                    crate::model::overrides::suggest(name, &names, "sensors")
+                ),
+            ));
+        }
+        out_idx.extend(matches);
+    }
+    Ok(out_idx)
+}
+
+/// K = −∂F/∂q with F(q) = Q(q) + G(q)ᵀ λ₀ and C = −∂Q/∂q̇, by central differences.
+fn stiffness_and_damping(
+    w: &mut World,
+    saved: &crate::world::state::SavedState,
+    lambda0: &DVector<f64>,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = w.ndofs;
     let f_at = |w: &mut World| -> DVector<f64> {
         let q = w.current_generalized_forces();
         if lambda0.is_empty() {
             q
         } else {
-            q + w.constraint_jacobian().transpose() * &lambda0
+            q + w.constraint_jacobian().transpose() * lambda0
         }
     };
     let mut k_full = DMatrix::zeros(n, n);
@@ -170,11 +263,11 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
         d[i] = H;
         w.displace(&d);
         let fp = f_at(w);
-        w.restore_state(&saved);
+        w.restore_state(saved);
         d[i] = -H;
         w.displace(&d);
         let fm = f_at(w);
-        w.restore_state(&saved);
+        w.restore_state(saved);
         k_full.set_column(i, &(-(fp - fm) / (2.0 * H)));
     }
     // C = −∂Q/∂q̇.
@@ -189,14 +282,26 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
         let qm = w.current_generalized_forces();
         c_full.set_column(i, &(-(qp - qm) / (2.0 * H)));
     }
-    w.restore_state(&saved);
+    w.restore_state(saved);
+    (k_full, c_full)
+}
 
+/// The basis `T` (q = T z) of the coordinates left free by the loop
+/// constraints and the prescribed motions among the inputs, and the number of
+/// coordinates kept before the constraints.
+fn reduction_basis(
+    w: &World,
+    in_idx: &[usize],
+    g0: &DMatrix<f64>,
+    model_path: &std::path::Path,
+) -> Result<(DMatrix<f64>, usize)> {
+    let n = w.ndofs;
     // Held DOFs (bodies with prescribed motion among the chosen inputs).
     // A body prescribed along d with free other DOF keeps its coordinates,
     // bound by one more constraint row: d · (its centre-of-mass displacement) = 0.
     let mut held = vec![false; n];
     let mut along: Vec<(usize, DVec3)> = Vec::new();
-    for &k in &in_idx {
+    for &k in in_idx {
         if let InputKind::Prescribed {
             body,
             direction,
@@ -214,7 +319,7 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
             for l in &w.loops {
                 if l.body1 == body || l.body2 == body {
                     return Err(Error::input(
-                        &model_path,
+                        model_path,
                         format!(
                             "input '{}': a body with prescribed motion cannot be part of loop '{}'",
                             w.inputs[k].name, l.name
@@ -242,38 +347,30 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
     for (row, &i) in kept.iter().enumerate() {
         t.set_row(i, &nb.row(row));
     }
-    let tt = t.transpose();
-    let m = &tt * &m_full * &t;
-    let k = &tt * &k_full * &t;
-    let c = &tt * &c_full * &t;
-    // Mass matrix must be positive definite on the free coordinates.
-    if m.clone().cholesky().is_none() {
-        return Err(Error::input(
-            &model_path,
-            "the mass matrix is singular: a massless link carries a free coordinate (give it an <inertial>)",
-        ));
-    }
-    let dof_names = w.dof_names();
-    let coord_names: Vec<String> = (0..r)
-        .map(|j| {
-            let col = t.column(j);
-            let best = (0..n)
-                .max_by(|&a, &b| col[a].abs().total_cmp(&col[b].abs()))
-                .unwrap_or(0);
-            if r == kept.len() && g0.nrows() == 0 {
-                dof_names[best].clone()
-            } else {
-                format!("~{}", dof_names[best])
-            }
-        })
-        .collect();
+    Ok((t, kept.len()))
+}
 
-    // Output Jacobians in full space.
-    let n_out = out_idx.len();
-    let probe = |w: &World, qdd: &[f64]| -> DVector<f64> {
-        let all = sensors.probe(w, qdd);
-        DVector::from_iterator(n_out, out_idx.iter().map(|&k| all[k]))
-    };
+/// The chosen sensor channels at the world's state for accelerations `qdd`.
+struct Probe<'a> {
+    sensors: &'a SensorSet,
+    out_idx: &'a [usize],
+}
+
+impl Probe<'_> {
+    fn at(&self, w: &World, qdd: &[f64]) -> DVector<f64> {
+        let all = self.sensors.probe(w, qdd);
+        DVector::from_iterator(self.out_idx.len(), self.out_idx.iter().map(|&k| all[k]))
+    }
+}
+
+/// Output Jacobians in full space: ∂y/∂q, ∂y/∂q̇, ∂y/∂q̈.
+fn output_jacobians(
+    w: &mut World,
+    saved: &crate::world::state::SavedState,
+    probe: &Probe,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = w.ndofs;
+    let n_out = probe.out_idx.len();
     let zero = vec![0.0; n];
     let mut cq_full = DMatrix::zeros(n_out, n);
     let mut cv_full = DMatrix::zeros(n_out, n);
@@ -283,34 +380,57 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
             let mut d = vec![0.0; n];
             d[i] = H;
             w.displace(&d);
-            let yp = probe(w, &zero);
-            w.restore_state(&saved);
+            let yp = probe.at(w, &zero);
+            w.restore_state(saved);
             d[i] = -H;
             w.displace(&d);
-            let ym = probe(w, &zero);
-            w.restore_state(&saved);
+            let ym = probe.at(w, &zero);
+            w.restore_state(saved);
             cq_full.set_column(i, &((yp - ym) / (2.0 * H)));
             let mut v = vec![0.0; n];
             v[i] = H;
             w.set_velocities(&v);
-            let yp = probe(w, &zero);
+            let yp = probe.at(w, &zero);
             v[i] = -H;
             w.set_velocities(&v);
-            let ym = probe(w, &zero);
+            let ym = probe.at(w, &zero);
             cv_full.set_column(i, &((yp - ym) / (2.0 * H)));
-            w.restore_state(&saved);
+            w.restore_state(saved);
             let mut a = vec![0.0; n];
             a[i] = 1.0;
-            let yp = probe(w, &a);
+            let yp = probe.at(w, &a);
             a[i] = -1.0;
-            let ym = probe(w, &a);
+            let ym = probe.at(w, &a);
             ca_full.set_column(i, &((yp - ym) / 2.0));
         }
     }
+    (cq_full, cv_full, ca_full)
+}
 
-    // Inputs.
+/// Full-space matrices the input matrices are formed from.
+struct FullMatrices<'a> {
+    m: &'a DMatrix<f64>,
+    c: &'a DMatrix<f64>,
+    k: &'a DMatrix<f64>,
+    cq: &'a DMatrix<f64>,
+    cv: &'a DMatrix<f64>,
+    ca: &'a DMatrix<f64>,
+}
+
+/// Input matrices of the chosen inputs (`tt` = Tᵀ).
+fn linear_inputs(
+    w: &mut World,
+    in_idx: &[usize],
+    tt: &DMatrix<f64>,
+    full: &FullMatrices,
+    probe: &Probe,
+) -> Vec<LinearInput> {
+    let n = w.ndofs;
+    let r = tt.nrows();
+    let n_out = probe.out_idx.len();
+    let zero = vec![0.0; n];
     let mut lin_inputs = Vec::new();
-    for &k in &in_idx {
+    for &k in in_idx {
         let spec = w.inputs[k].clone();
         let zr = DVector::zeros(r);
         let zo = DVector::zeros(n_out);
@@ -333,10 +453,10 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
                     };
                     set(w, h);
                     let qp = w.current_generalized_forces();
-                    let yp = probe(w, &zero);
+                    let yp = probe.at(w, &zero);
                     set(w, -h);
                     let qm = w.current_generalized_forces();
-                    let ym = probe(w, &zero);
+                    let ym = probe.at(w, &zero);
                     set(w, 0.0);
                     ((qp - qm) / (2.0 * h), (yp - ym) / (2.0 * h))
                 };
@@ -350,8 +470,8 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
                 LinearInput {
                     name: spec.name.clone(),
                     quantity,
-                    b0: &tt * b0f,
-                    b1: &tt * b1f,
+                    b0: tt * b0f,
+                    b1: tt * b1f,
                     b2: zr.clone(),
                     d0,
                     d1,
@@ -369,41 +489,18 @@ pub fn linearize(w: &mut World, inputs: &[String], outputs: &[String]) -> Result
                 LinearInput {
                     name: spec.name.clone(),
                     quantity: InputQuantity::Acceleration,
-                    b0: -(&tt * (&k_full * &e)),
-                    b1: -(&tt * (&c_full * &e)),
-                    b2: -(&tt * (&m_full * &e)),
-                    d0: &cq_full * &e,
-                    d1: &cv_full * &e,
-                    d2: &ca_full * &e,
+                    b0: -(tt * (full.k * &e)),
+                    b1: -(tt * (full.c * &e)),
+                    b2: -(tt * (full.m * &e)),
+                    d0: full.cq * &e,
+                    d1: full.cv * &e,
+                    d2: full.ca * &e,
                 }
             }
         };
         lin_inputs.push(li);
     }
-    w.restore_state(&saved);
-    w.input_values = saved_inputs.0;
-    w.input_rates = saved_inputs.1;
-    w.update_excitation();
-    w.refresh();
-
-    Ok(LinearModel {
-        coord_names,
-        dof_names,
-        cq: &cq_full * &t,
-        cv: &cv_full * &t,
-        ca: &ca_full * &t,
-        t,
-        m,
-        c,
-        k,
-        inputs: lin_inputs,
-        output_names: out_idx
-            .iter()
-            .map(|&k| sensors.channels[k].name.clone())
-            .collect(),
-        static_residual,
-        m_full,
-    })
+    lin_inputs
 }
 
 impl LinearModel {

@@ -36,6 +36,8 @@
 //! stiffness, friction torque about the axis, moment coupling of a bearing
 //! pair beyond the lumped tilt stiffness.
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
 
@@ -126,7 +128,7 @@ impl ForceElement for Bearing {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "bearing"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -169,6 +171,12 @@ impl ForceElement for Bearing {
             e.z - self.ez0.unwrap_or(e.z),
         ]);
     }
+    fn save_internal(&self) -> Option<Snapshot> {
+        Some(snapshot(&self.ez0))
+    }
+    fn restore_internal(&mut self, s: &Snapshot) {
+        restore(&mut self.ez0, s)
+    }
     fn advance(&mut self, s: &StateView, _dt: f64) {
         if self.ez0.is_none() {
             let b = self.state(s);
@@ -177,6 +185,80 @@ impl ForceElement for Bearing {
     }
     fn bodies(&self) -> Vec<usize> {
         vec![self.stator, self.rotor]
+    }
+}
+
+/// `type = "bearing"`: rotor bearing, radial, axial and tilt spring-dampers
+/// between a stator and a rotor, spin free.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingDesc {
+    pub stator: String,
+    pub rotor: String,
+    /// Bearing centre in the stator link frame [m] (concentric at the URDF pose).
+    pub origin: [f64; 3],
+    /// Spin axis in the stator link frame.
+    pub axis: [f64; 3],
+    /// [N/m], [N s/m]
+    pub radial_stiffness: f64,
+    pub radial_damping: f64,
+    /// [N/m], [N s/m]
+    pub axial_stiffness: f64,
+    pub axial_damping: f64,
+    /// [N m/rad], [N m s/rad]
+    pub tilt_stiffness: f64,
+    pub tilt_damping: f64,
+}
+
+impl ElementKind for Bearing {
+    const TYPE: &'static str = "bearing";
+    type Desc = BearingDesc;
+    fn build(d: &BearingDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        let (ls, lr) = cx.two_links(
+            ("stator", d.stator.as_str()),
+            ("rotor", d.rotor.as_str()),
+            " (make the rotor a separate body: a floating or continuous joint)",
+        )?;
+        let mut k = [0.0; 6];
+        for (i, (key, v)) in [
+            ("radial_stiffness", d.radial_stiffness),
+            ("radial_damping", d.radial_damping),
+            ("axial_stiffness", d.axial_stiffness),
+            ("axial_damping", d.axial_damping),
+            ("tilt_stiffness", d.tilt_stiffness),
+            ("tilt_damping", d.tilt_damping),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            k[i] = cx.nonneg(key, v)?;
+        }
+        let a_l = cx.unit("axis", d.axis)?;
+        let p_s = cx.point(ls, d.origin);
+        let x_s0 = cx.model.bodies[ls.body].x_world_body0;
+        let x_r0 = cx.model.bodies[lr.body].x_world_body0;
+        let p_w = tp(&x_s0, p_s);
+        let p_r = tp(&x_r0.inverse(), p_w);
+        let a_s = ls.x_body_link.rotation * a_l;
+        let a_r = x_r0.rotation.inverse() * (x_s0.rotation * a_s);
+        Ok(Box::new(Bearing {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            stator: ls.body,
+            rotor: lr.body,
+            p_s,
+            p_r,
+            a_s,
+            a_r,
+            rot_sl: ls.x_body_link.rotation,
+            kr: k[0],
+            cr: k[1],
+            ka: k[2],
+            ca: k[3],
+            kt: k[4],
+            ct: k[5],
+            ez0: None,
+        }))
     }
 }
 

@@ -50,7 +50,7 @@
 use serde::Deserialize;
 
 use crate::machines::controllers::Pi;
-use crate::machines::pmsm::{PmsmError, PmsmParams};
+use crate::machines::pmsm_machine::{PmsmError, PmsmParams};
 use crate::machines::svpwm::{clamp_to_linear_range, duties_min_max, linear_range_limit};
 use crate::machines::transforms::{ClarkeScaling, clarke, inverse_park, park};
 

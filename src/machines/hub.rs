@@ -32,6 +32,8 @@
 
 use serde::Deserialize;
 
+pub use crate::machines::hub_drive::{HubDrive, HubDriveError};
+
 /// Drive behind a `hub_motor` element (`drive = { type = "…", … }`).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -47,41 +49,6 @@ pub enum HubDriveSpec {
     /// Inverter-fed PMSM with FOC, SVPWM and dead time
     /// ([`crate::machines::hub_pmsm`]).
     Pmsm(Box<crate::machines::hub_pmsm::PmsmHubSpec>),
-}
-
-/// A bad drive parameter.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum HubDriveError {
-    #[error("drive parameter `{name}` = {value}: {hint}")]
-    Parameter {
-        name: &'static str,
-        value: f64,
-        hint: &'static str,
-    },
-    #[error("drive: {0}")]
-    Invalid(String),
-}
-
-/// The drive of one hub motor (see the module doc).
-pub trait HubDrive: Send + Sync {
-    /// Drive type name (as in the description).
-    fn type_name(&self) -> &'static str;
-    /// Advances the drive over one mechanical step.
-    fn advance(&mut self, dt: f64, theta_m_start: f64, omega_m: f64, torque_demand: f64);
-    /// Air-gap torque on the rotor [N m] over the current step, for the
-    /// present demand (pure).
-    fn torque(&self, torque_demand: f64) -> f64;
-    /// Names of extra output channels (default: none).
-    fn outputs(&self) -> Vec<String> {
-        Vec::new()
-    }
-    /// Values of the extra output channels.
-    fn eval_outputs(&self, _out: &mut Vec<f64>) {}
-    /// Phase currents [A] of the last step (its time mean), for the air-gap
-    /// model; `None` for a drive without phase currents (default).
-    fn phase_currents(&self) -> Option<[f64; 3]> {
-        None
-    }
 }
 
 /// Builds the drive of a spec.
@@ -149,6 +116,9 @@ impl IdealLag {
 }
 
 impl HubDrive for IdealLag {
+    fn snapshot(&self) -> Box<dyn HubDrive> {
+        Box::new(self.clone())
+    }
     fn type_name(&self) -> &'static str {
         "ideal_lag"
     }
@@ -186,6 +156,57 @@ impl HubDrive for IdealLag {
     }
     fn eval_outputs(&self, out: &mut Vec<f64>) {
         out.push(self.t_end);
+    }
+}
+
+/// The shared `[drive]` resolved for one motor.
+impl crate::machines::hub_pmsm::SharedDriveDesc {
+    /// The drive spec and the UMF spec (None when `umf = false`) for a motor.
+    pub fn resolve(
+        &self,
+    ) -> Result<(HubDriveSpec, Option<crate::machines::hub_umf::UmfSpec>), HubDriveError> {
+        let drive = match self.kind {
+            crate::machines::hub_pmsm::SharedDriveType::Pmsm => match &self.pmsm {
+                Some(p) => HubDriveSpec::Pmsm(Box::new(p.clone())),
+                None => {
+                    return Err(HubDriveError::Invalid(
+                        "[drive] type = \"pmsm\" needs a [drive.pmsm] table (e.g. preset = \"six_by_six_iwm\")"
+                            .into(),
+                    ));
+                }
+            },
+            crate::machines::hub_pmsm::SharedDriveType::IdealLag => match &self.ideal_lag {
+                Some(l) => HubDriveSpec::IdealLag {
+                    tau_s: l.tau_s,
+                    max_torque_nm: l.max_torque_nm,
+                },
+                None => {
+                    return Err(HubDriveError::Invalid(
+                        "[drive] type = \"ideal_lag\" needs a [drive.ideal_lag] table (tau_s)"
+                            .into(),
+                    ));
+                }
+            },
+        };
+        let umf = if self.umf {
+            if self.kind != crate::machines::hub_pmsm::SharedDriveType::Pmsm {
+                return Err(HubDriveError::Invalid(
+                    "[drive] umf = true needs phase currents, which the ideal_lag drive has not: set drive.umf = false or drive.type = \"pmsm\"".into(),
+                ));
+            }
+            match &self.airgap {
+                Some(a) => Some(a.clone()),
+                None => {
+                    return Err(HubDriveError::Invalid(
+                        "[drive] umf = true needs a [drive.airgap] table (machine, eccentricity, centre)"
+                            .into(),
+                    ));
+                }
+            }
+        } else {
+            None
+        };
+        Ok((drive, umf))
     }
 }
 

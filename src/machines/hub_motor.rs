@@ -21,6 +21,8 @@
 //! Left out here (drive matters): torque ripple and losses of the ideal
 //! source (the PMSM drive has the ripple).
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::machines::hub::HubDrive;
 use crate::machines::hub_umf::MotorUmf;
@@ -61,7 +63,7 @@ impl ForceElement for HubMotor {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "hub_motor"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -132,6 +134,34 @@ impl ForceElement for HubMotor {
             u.advance(s, self.stator, self.rotor, i, theta_mid);
         }
     }
+    fn save_internal(&self) -> Option<Snapshot> {
+        let umf = self.umf.as_ref().map(|u| UmfState {
+            e_ref: u.e_ref,
+            currents: u.currents,
+            theta_mid: u.theta_mid,
+            applied: u.applied,
+            failure: u.failure.clone(),
+        });
+        Some(Box::new(HubMotorState {
+            drive: self.drive.snapshot(),
+            theta_m: self.theta_m,
+            umf,
+        }))
+    }
+    fn restore_internal(&mut self, s: &Snapshot) {
+        let st = s
+            .downcast_ref::<HubMotorState>()
+            .expect("a snapshot of this element");
+        self.drive = st.drive.snapshot();
+        self.theta_m = st.theta_m;
+        if let (Some(u), Some(x)) = (&mut self.umf, &st.umf) {
+            u.e_ref = x.e_ref;
+            u.currents = x.currents;
+            u.theta_mid = x.theta_mid;
+            u.applied = x.applied;
+            u.failure = x.failure.clone();
+        }
+    }
     fn set_reference(&mut self, s: &StateView) {
         if let Some(u) = &mut self.umf {
             u.set_reference(s, self.stator, self.rotor);
@@ -143,6 +173,146 @@ impl ForceElement for HubMotor {
     fn bodies(&self) -> Vec<usize> {
         vec![self.stator, self.rotor]
     }
+}
+
+/// `type = "hub_motor"`: drive torque on the rotor about the axis, reaction on
+/// the stator.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HubMotorDesc {
+    pub stator: String,
+    pub rotor: String,
+    /// Spin axis in the stator link frame (positive torque drives forward).
+    pub axis: [f64; 3],
+    /// `signal` input carrying the torque demand [N m].
+    pub demand: String,
+    /// The drive (`type = "ideal_lag"`, `"pmsm"`); default: the shared
+    /// `[drive]` table.
+    #[serde(default)]
+    pub drive: Option<crate::machines::hub::HubDriveSpec>,
+    /// Unbalanced magnetic force of the air gap
+    /// ([`crate::machines::hub_umf::UmfSpec`]; needs a PMSM `drive`);
+    /// default: none (with the shared `[drive]`: its `umf`/`airgap`).
+    #[serde(default)]
+    pub umf: Option<crate::machines::hub_umf::UmfSpec>,
+}
+
+impl ElementKind for HubMotor {
+    const TYPE: &'static str = "hub_motor";
+    type Desc = HubMotorDesc;
+    fn build(d: &HubMotorDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        let (ls, lr) = cx.two_links(
+            ("stator", d.stator.as_str()),
+            ("rotor", d.rotor.as_str()),
+            "",
+        )?;
+        let a = cx.unit("axis", d.axis)?;
+        let k = cx.signal_input("demand", &d.demand)?;
+        // The element's own drive, or the shared [drive] table.
+        let (spec, umf_spec) = match (&d.drive, &cx.model.desc.drive) {
+            (Some(dr), _) => (dr.clone(), d.umf.clone()),
+            (None, Some(shared)) => {
+                if d.umf.is_some() {
+                    return Err(cx.err(
+                        "umf is given but the drive comes from [drive]: set [drive] umf and [drive.airgap] instead (or give this element its own drive)",
+                    ));
+                }
+                shared
+                    .resolve()
+                    .map_err(|e| cx.err(format!("[drive]: {e}")))?
+            }
+            (None, None) => {
+                return Err(cx.err(
+                    "no drive: give `drive = { type = \"ideal_lag\", … }` or `{ type = \"pmsm\", … }`, or a shared [drive] table",
+                ));
+            }
+        };
+        let built =
+            crate::machines::hub::build(&spec).map_err(|e| cx.err(format!("drive: {e}")))?;
+        let axis_s = ls.x_body_link.rotation * a;
+        let umf = match umf_spec {
+            None => None,
+            Some(u) => Some(build_umf(cx, &spec, &u, ls, lr, axis_s)?),
+        };
+        Ok(Box::new(HubMotor {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            stator: ls.body,
+            rotor: lr.body,
+            axis_s,
+            demand: k,
+            drive: built,
+            theta_m: 0.0,
+            umf,
+        }))
+    }
+}
+
+/// The UMF part of a hub motor: air-gap model, frames, consistency with the drive.
+fn build_umf(
+    cx: &BuildCx,
+    drive: &crate::machines::hub::HubDriveSpec,
+    u: &crate::machines::hub_umf::UmfSpec,
+    ls: crate::model::LinkFrame,
+    lr: crate::model::LinkFrame,
+    axis_s: DVec3,
+) -> Result<MotorUmf> {
+    use crate::machines::hub::HubDriveSpec;
+    let HubDriveSpec::Pmsm(p) = drive else {
+        return Err(cx.err("umf needs the drive's phase currents: use a drive of type = \"pmsm\""));
+    };
+    let cfg = p.resolve().map_err(|e| cx.err(format!("drive: {e}")))?;
+    let geom = u
+        .machine
+        .resolve()
+        .map_err(|e| cx.err(format!("umf: {e}")))?;
+    let ag = crate::machines::airgap::AirgapModel::new(&geom)
+        .map_err(|e| cx.err(format!("umf: {e}")))?;
+    // The drive and the field model must describe the same machine.
+    if geom.pole_pairs != cfg.motor.pole_pairs as usize {
+        return Err(cx.err(format!(
+            "umf: the air-gap machine has {} pole pairs, the drive's motor {}",
+            geom.pole_pairs, cfg.motor.pole_pairs
+        )));
+    }
+    let psi = ag.pm_flux_linkage();
+    if (psi / cfg.motor.psi_f - 1.0).abs() > 0.02 {
+        return Err(cx.err(format!(
+            "umf: the air-gap machine's PM flux linkage {psi:.5} Wb differs from the drive's psi_f = {:.5} Wb by more than 2 %: the UMF and the torque would belong to different machines",
+            cfg.motor.psi_f
+        )));
+    }
+    let p_s = cx.point(ls, u.centre);
+    let x_s0 = cx.model.bodies[ls.body].x_world_body0;
+    let x_r0 = cx.model.bodies[lr.body].x_world_body0;
+    let p_r = tp(&x_r0.inverse(), tp(&x_s0, p_s));
+    MotorUmf::new(
+        ag,
+        p_s,
+        p_r,
+        axis_s,
+        ls.x_body_link.rotation,
+        cfg.motor.theta_e_offset / cfg.motor.pole_pairs as f64,
+        u.eccentricity,
+    )
+    .map_err(|e| cx.err(format!("umf: {e}")))
+}
+
+/// Internal state of a hub motor: its drive, the rotor angle and the UMF's
+/// step state.
+struct HubMotorState {
+    drive: Box<dyn HubDrive>,
+    theta_m: f64,
+    umf: Option<UmfState>,
+}
+
+/// The step state of [`MotorUmf`] (its air-gap model is constant).
+struct UmfState {
+    e_ref: Option<f64>,
+    currents: [f64; 3],
+    theta_mid: f64,
+    applied: Option<(f64, crate::machines::airgap::AirgapOutput)>,
+    failure: Option<String>,
 }
 
 #[cfg(test)]

@@ -50,7 +50,7 @@
 
 use serde::Deserialize;
 
-use crate::machines::hub::{HubDrive, HubDriveError, HubDriveSpec};
+use crate::machines::hub_drive::{HubDrive, HubDriveError};
 use crate::machines::pmsm::{DriveStep, PmsmDrive, PmsmDriveConfig};
 
 /// Drive data of a `type = "pmsm"` hub drive (see the module doc).
@@ -125,6 +125,7 @@ impl PmsmHubSpec {
 }
 
 /// The inverter-fed PMSM as a hub drive (see the module doc).
+#[derive(Clone)]
 pub struct PmsmHub {
     drive: PmsmDrive,
     last: Option<DriveStep>,
@@ -160,6 +161,9 @@ impl PmsmHub {
 }
 
 impl HubDrive for PmsmHub {
+    fn snapshot(&self) -> Box<dyn HubDrive> {
+        Box::new(self.clone())
+    }
     fn type_name(&self) -> &'static str {
         "pmsm"
     }
@@ -254,59 +258,10 @@ pub struct SharedDriveDesc {
     pub airgap: Option<crate::machines::hub_umf::UmfSpec>,
 }
 
-impl SharedDriveDesc {
-    /// The drive spec and the UMF spec (None when `umf = false`) for a motor.
-    pub fn resolve(
-        &self,
-    ) -> Result<(HubDriveSpec, Option<crate::machines::hub_umf::UmfSpec>), HubDriveError> {
-        let drive = match self.kind {
-            SharedDriveType::Pmsm => match &self.pmsm {
-                Some(p) => HubDriveSpec::Pmsm(Box::new(p.clone())),
-                None => {
-                    return Err(HubDriveError::Invalid(
-                        "[drive] type = \"pmsm\" needs a [drive.pmsm] table (e.g. preset = \"six_by_six_iwm\")"
-                            .into(),
-                    ));
-                }
-            },
-            SharedDriveType::IdealLag => match &self.ideal_lag {
-                Some(l) => HubDriveSpec::IdealLag {
-                    tau_s: l.tau_s,
-                    max_torque_nm: l.max_torque_nm,
-                },
-                None => {
-                    return Err(HubDriveError::Invalid(
-                        "[drive] type = \"ideal_lag\" needs a [drive.ideal_lag] table (tau_s)"
-                            .into(),
-                    ));
-                }
-            },
-        };
-        let umf = if self.umf {
-            if self.kind != SharedDriveType::Pmsm {
-                return Err(HubDriveError::Invalid(
-                    "[drive] umf = true needs phase currents, which the ideal_lag drive has not: set drive.umf = false or drive.type = \"pmsm\"".into(),
-                ));
-            }
-            match &self.airgap {
-                Some(a) => Some(a.clone()),
-                None => {
-                    return Err(HubDriveError::Invalid(
-                        "[drive] umf = true needs a [drive.airgap] table (machine, eccentricity, centre)"
-                            .into(),
-                    ));
-                }
-            }
-        } else {
-            None
-        };
-        Ok((drive, umf))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::machines::hub::HubDriveSpec;
     use std::f64::consts::TAU;
 
     #[test]

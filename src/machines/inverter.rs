@@ -42,7 +42,7 @@
 
 use serde::Deserialize;
 
-use crate::machines::pmsm::PmsmError;
+use crate::machines::pmsm_machine::PmsmError;
 use crate::machines::transforms::{ClarkeScaling, clarke};
 
 /// Constant on-state voltage drops of the inverter devices.

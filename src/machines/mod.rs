@@ -7,6 +7,7 @@
 pub mod controllers;
 pub mod em_orders;
 pub mod hub;
+pub mod hub_drive;
 pub mod hub_pmsm;
 pub mod transforms;
 
@@ -14,6 +15,7 @@ pub mod transforms;
 pub mod foc;
 pub mod inverter;
 pub mod pmsm;
+pub mod pmsm_machine;
 pub mod svpwm;
 pub mod switching;
 

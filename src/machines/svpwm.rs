@@ -33,7 +33,7 @@
 
 use serde::Deserialize;
 
-use crate::machines::pmsm::PmsmError;
+use crate::machines::pmsm_machine::PmsmError;
 use crate::machines::transforms::{ClarkeScaling, inverse_clarke};
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;

@@ -54,7 +54,7 @@ use num_complex::Complex64;
 use crate::machines::inverter::{
     GateState, Inverter, PoleCharacteristic, gate_state, phase_voltage_ab,
 };
-use crate::machines::pmsm::PmsmMachine;
+use crate::machines::pmsm_machine::PmsmMachine;
 use crate::machines::svpwm::{carrier, on_interval};
 use crate::machines::transforms::{ClarkeScaling, inverse_clarke, inverse_park, park};
 

@@ -31,10 +31,15 @@
 //! Linearization holds the torque at its current value (the drive's
 //! electrical states are not linearized).
 
+use crate::error::{Error, Result as EResult};
+use crate::force::build::{BuildCx, ElementKind, revolute};
 use crate::force::*;
 use crate::machines::dtc::{DriveReference, DtcDrive, DtcDriveConfig, DtcError, ImDriveStep};
 use crate::math::*;
+use crate::model::Model;
 use crate::operation::profile::{SpeedProfile, SpeedTarget};
+use crate::rail::vehicle::{active_operation, rail_err, railway};
+use serde::Deserialize;
 
 /// One motor: rotor joint (parent = stator body).
 #[derive(Clone, Copy, Debug)]
@@ -133,7 +138,7 @@ impl ForceElement for TractionDrive {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "traction_drive"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -279,4 +284,126 @@ impl ForceElement for TractionDrive {
         }
         v
     }
+}
+/// Reference of a traction drive.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriveReferenceDesc {
+    /// Expected rotor speed from the active `[railway]` operation: the target
+    /// vehicle speed times gear ratio over nominal rolling radius; the drive's
+    /// PI speed loop sets the torque; `coast` segments switch the inverter off.
+    SpeedProfile,
+    /// Constant torque reference per motor [N m].
+    Torque { torque_nm: f64 },
+}
+
+/// `type = "traction_drive"`: one inverter with DTC feeding one or two motors.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TractionDriveDesc {
+    /// Rotor joints (revolute, parent = stator/housing), one per motor (1 or
+    /// 2; must match `railway.drive.motors_per_inverter`). The joint axis is
+    /// the positive (motoring) sense.
+    pub rotor_joints: Vec<String>,
+    /// What the drive follows.
+    pub reference: DriveReferenceDesc,
+}
+
+impl ElementKind for TractionDrive {
+    const TYPE: &'static str = "traction_drive";
+    type Desc = TractionDriveDesc;
+    fn build(d: &TractionDriveDesc, cx: &mut BuildCx) -> EResult<Box<dyn ForceElement>> {
+        Ok(Box::new(build_drive(
+            cx.model,
+            (cx.name(), cx.group()),
+            d,
+            cx.what(),
+        )?))
+    }
+}
+
+fn build_drive(
+    model: &Model,
+    (name, group): (&str, Option<String>),
+    d: &TractionDriveDesc,
+    what: &str,
+) -> EResult<TractionDrive> {
+    let r = railway(model, what)?;
+    let cfg = r.drive.clone().ok_or_else(|| {
+        Error::input(
+            &model.path,
+            format!("{what}: traction_drive elements need [railway.drive]"),
+        )
+    })?;
+    if d.rotor_joints.len() != cfg.motors_per_inverter {
+        return Err(Error::input(
+            &model.path,
+            format!(
+                "{what}: {} rotor joints given but railway.drive.motors_per_inverter = {}",
+                d.rotor_joints.len(),
+                cfg.motors_per_inverter
+            ),
+        ));
+    }
+    let mut motors = Vec::new();
+    for j in &d.rotor_joints {
+        let (joint, _, stator, rotor) = revolute(model, j, what)?;
+        motors.push(MotorSite {
+            joint,
+            stator,
+            rotor,
+        });
+    }
+    let reference = match &d.reference {
+        DriveReferenceDesc::Torque { torque_nm } => {
+            if !torque_nm.is_finite() {
+                return Err(Error::input(
+                    &model.path,
+                    format!("{what}: reference.torque_nm must be finite"),
+                ));
+            }
+            Reference::Torque(*torque_nm)
+        }
+        DriveReferenceDesc::SpeedProfile => {
+            let spec = active_operation(model, r, what)?.ok_or_else(|| {
+                Error::input(
+                    &model.path,
+                    format!(
+                        "{what}: a speed_profile reference needs railway.operation naming an entry of [railway.operations]"
+                    ),
+                )
+            })?;
+            let profile = crate::operation::profile::SpeedProfile::new(spec)
+                .map_err(|e| rail_err(model, what, e))?;
+            let gm = r.gear_mesh.as_ref().ok_or_else(|| {
+                Error::input(
+                    &model.path,
+                    format!("{what}: a speed_profile reference needs [railway.gear_mesh] for the gear ratio"),
+                )
+            })?;
+            let ratio = gm.gear_teeth as f64 / gm.pinion_teeth as f64;
+            let r0 = 0.5e-3
+                * r.wheel_profile
+                    .as_ref()
+                    .map(|p| p.wheel_diameter_mm)
+                    .ok_or_else(|| {
+                        Error::input(
+                            &model.path,
+                            format!("{what}: a speed_profile reference needs [railway.wheel_profile] for the wheel radius"),
+                        )
+                    })?;
+            if !(r0 > 0.0) {
+                return Err(Error::input(
+                    &model.path,
+                    "railway.wheel_profile.wheel_diameter_mm must be > 0",
+                ));
+            }
+            Reference::Speed {
+                profile,
+                rotor_per_vehicle: ratio / r0,
+            }
+        }
+    };
+    TractionDrive::new(name.to_string(), group, cfg, motors, reference)
+        .map_err(|e| rail_err(model, what, e))
 }

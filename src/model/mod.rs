@@ -207,30 +207,7 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
         ),
         other => other,
     })?;
-    let mut provenance = Provenance {
-        emvib_version: env!("CARGO_PKG_VERSION").to_string(),
-        ..Default::default()
-    };
-    provenance.add_file(path)?;
-    provenance.add_file(&urdf_path)?;
-    for (name, e) in &desc.elements {
-        for f in e.files() {
-            let p = dir.join(f);
-            if provenance
-                .files
-                .iter()
-                .any(|(q, _)| *q == p.display().to_string())
-            {
-                continue;
-            }
-            provenance.add_file(&p).map_err(|err| match err {
-                Error::Input { msg, .. } => {
-                    Error::input(path, format!("elements.{name}: '{f}': {msg}"))
-                }
-                other => other,
-            })?;
-        }
-    }
+    let provenance = provenance(&desc, path, &urdf_path)?;
     let gravity = DVec3::from_array(desc.model.gravity);
     if !gravity.is_finite() {
         return Err(Error::input(path, "[model] gravity must be finite"));
@@ -238,20 +215,7 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
 
     // World poses of all links at the URDF pose (joint coordinates zero).
     let n = urdf.links.len();
-    let mut x_world_link = vec![Pose::IDENTITY; n];
-    let mut order = vec![urdf.root];
-    let mut k = 0;
-    while k < order.len() {
-        let l = order[k];
-        for (ji, j) in urdf.joints.iter().enumerate() {
-            if j.parent == l {
-                x_world_link[j.child] = x_world_link[l] * j.x_parent_joint;
-                order.push(j.child);
-                let _ = ji;
-            }
-        }
-        k += 1;
-    }
+    let (x_world_link, order) = urdf_link_poses(&urdf);
 
     // Group links into bodies: follow fixed joints.
     let root_is_world = urdf.links[urdf.root].name == "world";
@@ -271,7 +235,6 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
         links: vec![],
         visuals: vec![],
     }];
-    let mut joints: Vec<Joint> = Vec::new();
     for &l in &order {
         let pj = urdf.parent_joint[l];
         let (merge_into, parent) = match pj {
@@ -316,38 +279,7 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
         bodies[b].links.push(l);
     }
 
-    // Composite mass properties; body frame at the COM with head-link axes.
-    for body in bodies.iter_mut().skip(1) {
-        let rot = body.x_world_body0.rotation;
-        let mut m = 0.0;
-        let mut mc = DVec3::ZERO;
-        for &l in &body.links {
-            let ul = &urdf.links[l];
-            m += ul.mass;
-            mc += tp(&x_world_link[l], ul.com) * ul.mass;
-        }
-        let com_w = if m > 0.0 {
-            mc / m
-        } else {
-            body.x_world_body0.translation
-        };
-        let x_wb = Pose::from_parts(com_w, rot);
-        let r_bw = DMat3::from_quat(rot.inverse());
-        let mut i_b = DMat3::ZERO;
-        for &l in &body.links {
-            let ul = &urdf.links[l];
-            if ul.mass <= 0.0 {
-                continue;
-            }
-            let r_bl = DMat3::from_quat(rot.inverse() * x_world_link[l].rotation);
-            let i_l_b = r_bl * ul.inertia * r_bl.transpose();
-            let d = r_bw * (tp(&x_world_link[l], ul.com) - com_w);
-            i_b += parallel_axis(i_l_b, ul.mass, d);
-        }
-        body.mass = m;
-        body.inertia = i_b;
-        body.x_world_body0 = x_wb;
-    }
+    composite_mass_properties(&mut bodies, &urdf, &x_world_link);
     let mut link_frames = Vec::with_capacity(n);
     for l in 0..n {
         let b = body_of[l];
@@ -367,42 +299,7 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
         }
     }
 
-    // Multibody joints.
-    for &l in &order {
-        let Some(j) = urdf.parent_joint[l] else {
-            continue;
-        };
-        let uj = &urdf.joints[j];
-        if matches!(uj.kind, JointKind::Fixed | JointKind::Floating) {
-            continue;
-        }
-        let align = match uj.kind {
-            JointKind::Planar => DQuat::from_rotation_arc(DVec3::Z, uj.axis),
-            _ => quat_x_to(uj.axis),
-        };
-        let x_world_joint =
-            x_world_link[uj.parent] * uj.x_parent_joint * Pose::from_rotation(align);
-        let pb = body_of[uj.parent];
-        let cb = body_of[uj.child];
-        let ndofs = match uj.kind {
-            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic => 1,
-            JointKind::Planar | JointKind::Spherical => 3,
-            _ => unreachable!("fixed and floating joints are handled above"),
-        };
-        bodies[cb].parent = BodyParent::Joint(joints.len());
-        joints.push(Joint {
-            name: uj.name.clone(),
-            kind: uj.kind,
-            parent_body: pb,
-            child_body: cb,
-            x_parent_joint: bodies[pb].x_world_body0.inverse() * x_world_joint,
-            x_child_joint: bodies[cb].x_world_body0.inverse() * x_world_joint,
-            ndofs,
-            limit: uj.limit,
-            damping: uj.damping,
-            urdf_index: j,
-        });
-    }
+    let joints = multibody_joints(&mut bodies, &urdf, &order, &x_world_link, &body_of);
 
     // A free or welded body must carry mass; a massless body needs descendants.
     for (b, body) in bodies.iter().enumerate().skip(1) {
@@ -442,6 +339,140 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
     };
     model.validate_scenario()?;
     Ok(model)
+}
+
+/// World poses of all links at the URDF pose (joint coordinates zero) and
+/// the links in breadth-first order from the root.
+fn urdf_link_poses(urdf: &Urdf) -> (Vec<Pose>, Vec<usize>) {
+    let n = urdf.links.len();
+    let mut x_world_link = vec![Pose::IDENTITY; n];
+    let mut order = vec![urdf.root];
+    let mut k = 0;
+    while k < order.len() {
+        let l = order[k];
+        for (ji, j) in urdf.joints.iter().enumerate() {
+            if j.parent == l {
+                x_world_link[j.child] = x_world_link[l] * j.x_parent_joint;
+                order.push(j.child);
+                let _ = ji;
+            }
+        }
+        k += 1;
+    }
+    (x_world_link, order)
+}
+
+/// Provenance: hashes of the description, the URDF and every file an element reads.
+fn provenance(desc: &Description, path: &Path, urdf_path: &Path) -> Result<Provenance> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut provenance = Provenance {
+        emvib_version: env!("CARGO_PKG_VERSION").to_string(),
+        ..Default::default()
+    };
+    provenance.add_file(path)?;
+    provenance.add_file(urdf_path)?;
+    for (name, e) in &desc.elements {
+        for f in e.files() {
+            let p = dir.join(&f);
+            if provenance
+                .files
+                .iter()
+                .any(|(q, _)| *q == p.display().to_string())
+            {
+                continue;
+            }
+            provenance.add_file(&p).map_err(|err| match err {
+                Error::Input { msg, .. } => {
+                    Error::input(path, format!("elements.{name}: '{f}': {msg}"))
+                }
+                other => other,
+            })?;
+        }
+    }
+    Ok(provenance)
+}
+
+/// Composite mass properties; body frame at the COM with head-link axes.
+fn composite_mass_properties(bodies: &mut [Body], urdf: &Urdf, x_world_link: &[Pose]) {
+    for body in bodies.iter_mut().skip(1) {
+        let rot = body.x_world_body0.rotation;
+        let mut m = 0.0;
+        let mut mc = DVec3::ZERO;
+        for &l in &body.links {
+            let ul = &urdf.links[l];
+            m += ul.mass;
+            mc += tp(&x_world_link[l], ul.com) * ul.mass;
+        }
+        let com_w = if m > 0.0 {
+            mc / m
+        } else {
+            body.x_world_body0.translation
+        };
+        let x_wb = Pose::from_parts(com_w, rot);
+        let r_bw = DMat3::from_quat(rot.inverse());
+        let mut i_b = DMat3::ZERO;
+        for &l in &body.links {
+            let ul = &urdf.links[l];
+            if ul.mass <= 0.0 {
+                continue;
+            }
+            let r_bl = DMat3::from_quat(rot.inverse() * x_world_link[l].rotation);
+            let i_l_b = r_bl * ul.inertia * r_bl.transpose();
+            let d = r_bw * (tp(&x_world_link[l], ul.com) - com_w);
+            i_b += parallel_axis(i_l_b, ul.mass, d);
+        }
+        body.mass = m;
+        body.inertia = i_b;
+        body.x_world_body0 = x_wb;
+    }
+}
+
+/// Multibody joints (the URDF's non-fixed, non-floating joints), parents first.
+fn multibody_joints(
+    bodies: &mut [Body],
+    urdf: &Urdf,
+    order: &[usize],
+    x_world_link: &[Pose],
+    body_of: &[usize],
+) -> Vec<Joint> {
+    let mut joints: Vec<Joint> = Vec::new();
+    for &l in order {
+        let Some(j) = urdf.parent_joint[l] else {
+            continue;
+        };
+        let uj = &urdf.joints[j];
+        if matches!(uj.kind, JointKind::Fixed | JointKind::Floating) {
+            continue;
+        }
+        let align = match uj.kind {
+            JointKind::Planar => DQuat::from_rotation_arc(DVec3::Z, uj.axis),
+            _ => quat_x_to(uj.axis),
+        };
+        let x_world_joint =
+            x_world_link[uj.parent] * uj.x_parent_joint * Pose::from_rotation(align);
+        let pb = body_of[uj.parent];
+        let cb = body_of[uj.child];
+        let ndofs = match uj.kind {
+            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic => 1,
+            JointKind::Planar | JointKind::Spherical => 3,
+            _ => unreachable!("fixed and floating joints are handled above"),
+        };
+        bodies[cb].parent = BodyParent::Joint(joints.len());
+        joints.push(Joint {
+            name: uj.name.clone(),
+            kind: uj.kind,
+            parent_body: pb,
+            child_body: cb,
+            x_parent_joint: bodies[pb].x_world_body0.inverse() * x_world_joint,
+            x_child_joint: bodies[cb].x_world_body0.inverse() * x_world_joint,
+            ndofs,
+            limit: uj.limit,
+            damping: uj.damping,
+            urdf_index: j,
+        });
+    }
+
+    joints
 }
 
 impl Model {
@@ -494,6 +525,20 @@ impl Model {
     /// Point given in a link frame → point in its body frame.
     pub fn point_in_body(&self, lf: LinkFrame, p_link: [f64; 3]) -> DVec3 {
         tp(&lf.x_body_link, DVec3::from_array(p_link))
+    }
+
+    /// Index of the input `name` and whether it is a `signal` input.
+    pub fn input_index(&self, name: &str) -> Option<(usize, bool)> {
+        let k = self.desc.inputs.get_index_of(name)?;
+        Some((
+            k,
+            matches!(self.desc.inputs[k], description::InputDesc::Signal {}),
+        ))
+    }
+
+    /// Names of the `[inputs]`.
+    pub fn input_names(&self) -> Vec<String> {
+        self.desc.inputs.keys().cloned().collect()
     }
 
     /// Total mass of all bodies [kg].

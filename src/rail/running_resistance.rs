@@ -14,9 +14,13 @@
 //! Speed: v = ẋ of the point (+ V_rig on a rolling rig). Left out: grade,
 //! curve and tunnel resistance.
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
 use crate::rail::ResistanceSpec;
+use crate::rail::vehicle::{rail_err, railway, rig_speed};
+use serde::Deserialize;
 
 pub struct RunningResistance {
     pub name: String,
@@ -40,7 +44,7 @@ impl ForceElement for RunningResistance {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "running_resistance"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -59,5 +63,39 @@ impl ForceElement for RunningResistance {
     }
     fn bodies(&self) -> Vec<usize> {
         vec![self.at.body]
+    }
+}
+/// `type = "running_resistance"`: `[railway.resistance]` on the car body.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunningResistanceDesc {
+    /// Car-body link.
+    pub link: String,
+    /// Point of application in the link frame [m].
+    pub point: [f64; 3],
+}
+
+impl ElementKind for RunningResistance {
+    const TYPE: &'static str = "running_resistance";
+    type Desc = RunningResistanceDesc;
+    fn build(d: &RunningResistanceDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        let (model, what) = (cx.model, cx.what());
+        let r = railway(model, what)?;
+        let spec = r
+            .resistance
+            .clone()
+            .ok_or_else(|| cx.err("running_resistance needs [railway.resistance]"))?;
+        spec.validate().map_err(|e| rail_err(model, what, e))?;
+        let lf = cx.moving_link(&d.link, "car body")?;
+        Ok(Box::new(RunningResistance {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            at: BodyPoint {
+                body: lf.body,
+                p_b: cx.point(lf, d.point),
+            },
+            spec,
+            rig_speed: rig_speed(r),
+        }))
     }
 }

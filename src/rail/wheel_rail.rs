@@ -82,13 +82,19 @@
 //! the slope of the irregular rail in the contact frame (below 1e-2 rad),
 //! curves.
 
+use crate::error::{Error, Result as EResult};
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
+use crate::model::Model;
+use crate::rail::track::TrackIrregularity;
 use crate::rail::track::TrackTable;
+use crate::rail::vehicle::{RailwayDesc, max_speed, rail_err, railway, rig_speed, world_point};
 use crate::rail::{
     ContactForces, ContactFrame, ContactKinematics, ContactSpec, RailError, WheelRailContact,
     WheelRailProfile, WheelRailProfileSpec,
 };
+use serde::Deserialize;
 use std::sync::Arc;
 
 /// Everything needed to build a [`WheelRail`].
@@ -363,13 +369,19 @@ impl ForceElement for WheelRail {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "wheel_rail"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
     }
     fn advance(&mut self, _s: &StateView, _dt: f64) {
         self.running = true;
+    }
+    fn save_internal(&self) -> Option<Snapshot> {
+        Some(snapshot(&self.running))
+    }
+    fn restore_internal(&mut self, s: &Snapshot) {
+        restore(&mut self.running, s)
     }
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let e = self.evaluate(s);
@@ -436,6 +448,185 @@ impl ForceElement for WheelRail {
     fn bodies(&self) -> Vec<usize> {
         vec![self.body]
     }
+}
+
+/// Side of a wheel on the track.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// y > 0 (left in the running direction).
+    Left,
+    /// y < 0.
+    Right,
+}
+
+/// `type = "wheel_rail"`: one wheel on its rail.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelRailDesc {
+    /// Wheel link.
+    pub wheel: String,
+    /// Centre of the nominal rolling circle in the wheel link frame [m]
+    /// (on the axle axis, at the lateral position of the nominal contact).
+    pub centre: [f64; 3],
+    /// Axle direction in the wheel link frame (forward rolling is positive
+    /// rotation about it; default `[0, 1, 0]`).
+    #[serde(default)]
+    pub axle: Option<[f64; 3]>,
+    /// Which rail.
+    pub side: Side,
+}
+
+impl ElementKind for WheelRail {
+    const TYPE: &'static str = "wheel_rail";
+    type Desc = WheelRailDesc;
+    fn build(d: &WheelRailDesc, cx: &mut BuildCx) -> crate::error::Result<Box<dyn ForceElement>> {
+        let (model, name, what) = (cx.model, cx.name().to_string(), cx.what().to_string());
+        let group = cx.group();
+        let ctx = cx.shared::<RailBuild>();
+        Ok(Box::new(build_wheel_rail(
+            model,
+            (&name, group),
+            d,
+            ctx,
+            &what,
+        )?))
+    }
+}
+
+/// State shared while the wheel–rail elements of one model are built.
+#[derive(Default)]
+struct RailBuild {
+    table: Option<Arc<TrackTable>>,
+    track_start: Option<f64>,
+}
+
+/// Track distance of the foremost wheel at the URDF pose [m].
+fn track_start(model: &Model, ctx: &mut RailBuild) -> EResult<f64> {
+    if let Some(s) = ctx.track_start {
+        return Ok(s);
+    }
+    let mut s0 = f64::NEG_INFINITY;
+    for (name, e) in &model.desc.elements {
+        if let Some(d) = e.get::<WheelRail>() {
+            let lf = model.resolve_link(&d.wheel, &format!("elements.{name}"))?;
+            let c = world_point(model, lf.body, model.point_in_body(lf, d.centre));
+            s0 = s0.max(c.x);
+        }
+    }
+    ctx.track_start = Some(s0);
+    Ok(s0)
+}
+
+fn track_table(model: &Model, r: &RailwayDesc, ctx: &mut RailBuild) -> EResult<Arc<TrackTable>> {
+    if let Some(t) = &ctx.table {
+        return Ok(t.clone());
+    }
+    let what = "railway.track";
+    let spec = r
+        .track
+        .as_ref()
+        .expect("caller checked the track is present");
+    let irr = TrackIrregularity::new(spec, model.desc.scenario.seed)
+        .map_err(|e| rail_err(model, what, e))?;
+    let ds = r.track_table_step_m.unwrap_or(0.05);
+    if !(ds.is_finite() && ds > 0.0 && ds <= 0.25 * spec.wavelength_min_m) {
+        return Err(Error::input(
+            &model.path,
+            format!(
+                "railway.track_table_step_m = {ds} must be > 0 and at most a quarter of track.wavelength_min_m"
+            ),
+        ));
+    }
+    // Cover every body's start position and the distance the fastest
+    // operation can travel in the scenario, with margins (the table falls
+    // back to the exact sum outside).
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for b in model.bodies.iter().skip(1) {
+        lo = lo.min(b.x_world_body0.translation.x);
+        hi = hi.max(b.x_world_body0.translation.x);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 0.0);
+    }
+    let travel = (max_speed(r) + 5.0) * model.desc.scenario.duration;
+    let s0 = lo - 20.0;
+    let len = (hi - lo) + travel + 40.0;
+    let t = Arc::new(
+        irr.tabulate(s0, len, ds)
+            .map_err(|e| rail_err(model, what, e))?,
+    );
+    ctx.table = Some(t.clone());
+    Ok(t)
+}
+
+fn build_wheel_rail(
+    model: &Model,
+    (name, group): (&str, Option<String>),
+    d: &WheelRailDesc,
+    ctx: &mut RailBuild,
+    what: &str,
+) -> EResult<WheelRail> {
+    let r = railway(model, what)?;
+    let lf = model.resolve_link(&d.wheel, what)?;
+    if lf.body == 0 {
+        return Err(Error::input(
+            &model.path,
+            format!("{what}: the wheel cannot be the ground"),
+        ));
+    }
+    let axle_l = DVec3::from_array(d.axle.unwrap_or([0.0, 1.0, 0.0]));
+    if !(axle_l.length() > 1e-9 && axle_l.is_finite()) {
+        return Err(Error::input(
+            &model.path,
+            format!("{what}: axle must be a non-zero vector"),
+        ));
+    }
+    let axle_b = lf.x_body_link.rotation * axle_l.normalize();
+    let track_on = model.desc.switches.get("track").copied().unwrap_or(true);
+    let table = if track_on && r.track.as_ref().is_some_and(|t| t.enabled) {
+        Some(track_table(model, r, ctx)?)
+    } else {
+        None
+    };
+    let need = |what_key: &str| {
+        Error::input(
+            &model.path,
+            format!("{what}: wheel_rail elements need [railway.{what_key}]"),
+        )
+    };
+    let contact = r.contact.as_ref().ok_or_else(|| need("contact"))?;
+    let profile = r
+        .wheel_profile
+        .as_ref()
+        .ok_or_else(|| need("wheel_profile"))?;
+    let body = &model.bodies[lf.body];
+    let fade = r.track_fade_in_m.unwrap_or(10.0);
+    if !(fade.is_finite() && fade > 0.0) {
+        return Err(Error::input(
+            &model.path,
+            format!("railway.track_fade_in_m = {fade} must be > 0"),
+        ));
+    }
+    let start = track_start(model, ctx)?;
+    WheelRail::new(WheelRailSetup {
+        name: name.to_string(),
+        group,
+        body: lf.body,
+        centre_b: model.point_in_body(lf, d.centre),
+        axle_b,
+        left: d.side == Side::Left,
+        contact,
+        profile,
+        track: table,
+        track_start: start,
+        track_fade: fade,
+        rig_speed: rig_speed(r),
+        mass: body.mass,
+        inertia_b: body.inertia,
+        dt: model.desc.scenario.dt,
+    })
+    .map_err(|e| rail_err(model, what, e))
 }
 
 #[cfg(test)]

@@ -9,9 +9,11 @@
 //! `F_a h` about a pitch axis `h` below it, which eq. 3 of the paper leaves
 //! out). Left out: wind, lift, side force, the speed dependence of f_r.
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
-use crate::operation::resistance::RoadLoad;
+use crate::operation::resistance::{RoadLoad, RoadLoadSpec};
 
 pub struct AirResistance {
     pub name: String,
@@ -33,7 +35,7 @@ impl ForceElement for AirResistance {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "air_resistance"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -54,6 +56,58 @@ impl ForceElement for AirResistance {
     }
     fn bodies(&self) -> Vec<usize> {
         vec![self.at.body]
+    }
+}
+
+/// `type = "air_resistance"`: air (and optional rolling) resistance on a link.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AirResistanceDesc {
+    pub link: String,
+    /// Point of action in the link frame [m].
+    pub point: [f64; 3],
+    pub drag_coefficient: f64,
+    pub frontal_area_m2: f64,
+    /// [kg/m³] (default 25.92/21.15 ≈ 1.2255, the EV paper's eq. 1).
+    #[serde(default)]
+    pub air_density_kg_per_m3: Option<f64>,
+    /// Rolling resistance coefficient f_r (default 0: none).
+    #[serde(default)]
+    pub rolling_coefficient: Option<f64>,
+    /// Mass of the rolling resistance f_r m g [kg] (default: the model's total mass).
+    #[serde(default)]
+    pub rolling_mass_kg: Option<f64>,
+}
+
+impl AirResistanceDesc {
+    /// The road-load law of this description on `model` (errors as `what: …`).
+    pub fn road_load(&self, model: &crate::model::Model, what: &str) -> Result<RoadLoad> {
+        let spec = RoadLoadSpec {
+            drag_coefficient: self.drag_coefficient,
+            frontal_area_m2: self.frontal_area_m2,
+            air_density_kg_per_m3: self.air_density_kg_per_m3,
+            rolling_coefficient: self.rolling_coefficient,
+        };
+        let mass = self.rolling_mass_kg.unwrap_or(model.total_mass());
+        RoadLoad::new(&spec, mass, model.gravity.length())
+            .map_err(|e| crate::error::Error::input(&model.path, format!("{what}: {e}")))
+    }
+}
+
+impl ElementKind for AirResistance {
+    const TYPE: &'static str = "air_resistance";
+    type Desc = AirResistanceDesc;
+    fn build(d: &AirResistanceDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        let lf = cx.moving_link(&d.link, "link")?;
+        Ok(Box::new(AirResistance {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            at: BodyPoint {
+                body: lf.body,
+                p_b: cx.point(lf, d.point),
+            },
+            load: d.road_load(cx.model, cx.what())?,
+        }))
     }
 }
 

@@ -45,9 +45,11 @@
 //! dependence of `r_e`, the carcass spring's potential energy (only the
 //! vertical spring's `½ k_z δ²` is reported).
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
-use crate::road::tyre::TransientSlip;
+use crate::road::tyre::{Mf52Longitudinal, RelaxationLength, Tir, TransientSlip};
 
 /// Magic Formula tyre element (see the module doc).
 pub struct MagicFormulaTyre {
@@ -168,7 +170,7 @@ impl ForceElement for MagicFormulaTyre {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "magic_formula"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -226,6 +228,12 @@ impl ForceElement for MagicFormulaTyre {
             self.slip.deflection(),
         ]);
     }
+    fn save_internal(&self) -> Option<Snapshot> {
+        Some(snapshot(&self.slip))
+    }
+    fn restore_internal(&mut self, s: &Snapshot) {
+        restore(&mut self.slip, s)
+    }
     fn advance(&mut self, s: &StateView, dt: f64) {
         let c = self.contact(s);
         // Non-finite inputs leave the state unchanged; the world reports the
@@ -237,6 +245,92 @@ impl ForceElement for MagicFormulaTyre {
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
+    }
+}
+
+/// `type = "magic_formula"`: Magic Formula 5.2 tyre (pure longitudinal slip,
+/// transient slip) with a vertical spring-damper and lift-off, on a wheel
+/// (rotor) body.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MagicFormulaDesc {
+    pub wheel: String,
+    /// Wheel centre in the wheel link frame [m].
+    pub centre: [f64; 3],
+    /// Spin axis in the wheel link frame (default `[0, 1, 0]`).
+    #[serde(default)]
+    pub axle: Option<[f64; 3]>,
+    /// `.tir` property file, relative to this description.
+    pub tir: String,
+    /// Effective rolling radius r_e of the slip [m].
+    pub rolling_radius: f64,
+    /// Unloaded radius R₀ [m] (default: the file's UNLOADED_RADIUS).
+    #[serde(default)]
+    pub unloaded_radius: Option<f64>,
+    /// Vertical stiffness [N/m] (default: the file's VERTICAL_STIFFNESS,
+    /// required when the file has none).
+    #[serde(default)]
+    pub vertical_stiffness: Option<f64>,
+    /// Vertical damping [N s/m] (default: the file's VERTICAL_DAMPING, else 0).
+    #[serde(default)]
+    pub vertical_damping: Option<f64>,
+    /// Low-speed terms of the transient slip (`v_low`, `k_vlow0`, `v_rest`).
+    pub low_speed: crate::road::tyre::LowSpeed,
+}
+
+impl ElementKind for MagicFormulaTyre {
+    const TYPE: &'static str = "magic_formula";
+    type Desc = MagicFormulaDesc;
+    fn files(d: &MagicFormulaDesc) -> Vec<String> {
+        vec![d.tir.clone()]
+    }
+    fn build(d: &MagicFormulaDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        let lw = cx.moving_link(&d.wheel, "wheel")?;
+        let dir = cx.model.path.parent().unwrap_or(std::path::Path::new("."));
+        let tir = &d.tir;
+        let t = Tir::read(&dir.join(tir)).map_err(|e| cx.err(format!("tir = '{tir}': {e}")))?;
+        let mf =
+            Mf52Longitudinal::from_tir(&t).map_err(|e| cx.err(format!("tir = '{tir}': {e}")))?;
+        let len =
+            RelaxationLength::from_tir(&t).map_err(|e| cx.err(format!("tir = '{tir}': {e}")))?;
+        let slip = TransientSlip::new(mf, len, d.low_speed)
+            .map_err(|e| cx.err(format!("low_speed: {e}")))?;
+        let r_e = cx.positive("rolling_radius", d.rolling_radius)?;
+        let r0 = cx.positive(
+            "unloaded_radius",
+            d.unloaded_radius.unwrap_or(t.dimension.unloaded_radius),
+        )?;
+        let kz = match d.vertical_stiffness.or(t.vertical.vertical_stiffness) {
+            Some(k) => cx.positive("vertical_stiffness", k)?,
+            None => {
+                return Err(cx.err(format!(
+                    "'{tir}' has no [VERTICAL] VERTICAL_STIFFNESS: give vertical_stiffness [N/m]"
+                )));
+            }
+        };
+        let cz = cx.nonneg(
+            "vertical_damping",
+            d.vertical_damping
+                .or(t.vertical.vertical_damping)
+                .unwrap_or(0.0),
+        )?;
+        let a = cx.unit("axle", d.axle.unwrap_or([0.0, 1.0, 0.0]))?;
+        let slot = cx.road_slot();
+        Ok(Box::new(MagicFormulaTyre {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            wheel: BodyPoint {
+                body: lw.body,
+                p_b: cx.point(lw, d.centre),
+            },
+            axle_b: lw.x_body_link.rotation * a,
+            unloaded_radius: r0,
+            rolling_radius: r_e,
+            kz,
+            cz,
+            slot,
+            slip,
+        }))
     }
 }
 

@@ -6,6 +6,8 @@
 //! wheel along the vertical through the wheel centre. Energy `½ k δ²` in
 //! contact. Road slope and the contact patch are not modelled.
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
 
@@ -42,7 +44,7 @@ impl ForceElement for PointTyre {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "point_tyre"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -68,5 +70,47 @@ impl ForceElement for PointTyre {
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
+    }
+}
+
+/// `type = "point_tyre"`: vertical point-contact tyre, `F_z = max(0, k·δ + c·δ̇)`
+/// with `δ = road height + radius − wheel-centre height` (lift-off: no pull).
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointTyreDesc {
+    pub wheel: String,
+    /// Wheel centre in the wheel link frame [m].
+    pub centre: [f64; 3],
+    /// Unloaded radius [m].
+    pub radius: f64,
+    /// [N/m]
+    pub stiffness: f64,
+    /// [N s/m]
+    pub damping: f64,
+}
+
+impl ElementKind for PointTyre {
+    const TYPE: &'static str = "point_tyre";
+    type Desc = PointTyreDesc;
+    fn build(d: &PointTyreDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        cx.nonneg("stiffness", d.stiffness)?;
+        cx.nonneg("damping", d.damping)?;
+        if !(d.radius > 0.0 && d.radius.is_finite()) {
+            return Err(cx.err("radius must be > 0"));
+        }
+        let lw = cx.moving_link(&d.wheel, "wheel")?;
+        let slot = cx.road_slot();
+        Ok(Box::new(PointTyre {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            wheel: BodyPoint {
+                body: lw.body,
+                p_b: cx.point(lw, d.centre),
+            },
+            radius: d.radius,
+            k: d.stiffness,
+            c: d.damping,
+            slot,
+        }))
     }
 }

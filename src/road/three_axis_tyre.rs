@@ -51,6 +51,8 @@
 //! cos 5° = 0.996), and toe/heading dependence of the horizontal directions
 //! (world axes).
 
+use crate::error::Result;
+use crate::force::build::{BuildCx, ElementKind};
 use crate::force::*;
 use crate::math::*;
 
@@ -169,7 +171,7 @@ impl ForceElement for ThreeAxisTyre {
         &self.name
     }
     fn type_name(&self) -> &'static str {
-        "three_axis_tyre"
+        Self::TYPE
     }
     fn group(&self) -> Option<&str> {
         self.group.as_deref()
@@ -209,11 +211,113 @@ impl ForceElement for ThreeAxisTyre {
     fn advance(&mut self, s: &StateView, _dt: f64) {
         self.update_contact(s);
     }
+    fn save_internal(&self) -> Option<Snapshot> {
+        Some(snapshot(&(self.material_b, self.anchor)))
+    }
+    fn restore_internal(&mut self, s: &Snapshot) {
+        let mut x = (self.material_b, self.anchor);
+        restore(&mut x, s);
+        (self.material_b, self.anchor) = x;
+    }
     fn bodies(&self) -> Vec<usize> {
         vec![self.rim]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
+    }
+}
+
+/// `type = "three_axis_tyre"`: three-direction linear tyre from the rim to the
+/// road: vertical at the lowest point of the wheel from the road height of its
+/// slot (lift-off optional), longitudinal and lateral from the rim's URDF-pose
+/// contact point to a ground anchor.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThreeAxisTyreDesc {
+    pub rim: String,
+    /// Wheel centre in the rim link frame [m].
+    pub centre: [f64; 3],
+    /// Spin axis in the rim link frame.
+    pub axis: [f64; 3],
+    /// Unloaded radius [m].
+    pub radius: f64,
+    /// Vertical (radial) stiffness [N/m].
+    pub radial_stiffness: f64,
+    /// Lateral (world y) stiffness [N/m].
+    pub lateral_stiffness: f64,
+    /// Longitudinal (circumferential, world x) stiffness [N/m].
+    pub circumferential_stiffness: f64,
+    /// [N s/m]
+    pub radial_damping: f64,
+    pub lateral_damping: f64,
+    pub circumferential_damping: f64,
+    /// `true`: no pull and no horizontal grip while the point is above the road.
+    pub lift_off: bool,
+    /// Friction coefficient μ limiting the horizontal force to μ F_z (the
+    /// anchor slides beyond it); default: no limit.
+    #[serde(default)]
+    pub friction: Option<f64>,
+}
+
+impl ElementKind for ThreeAxisTyre {
+    const TYPE: &'static str = "three_axis_tyre";
+    type Desc = ThreeAxisTyreDesc;
+    fn build(d: &ThreeAxisTyreDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
+        if let Some(mu) = d.friction {
+            cx.nonneg("friction", mu)?;
+        }
+        for (key, v) in [
+            ("radial_stiffness", d.radial_stiffness),
+            ("lateral_stiffness", d.lateral_stiffness),
+            ("circumferential_stiffness", d.circumferential_stiffness),
+            ("radial_damping", d.radial_damping),
+            ("lateral_damping", d.lateral_damping),
+            ("circumferential_damping", d.circumferential_damping),
+        ] {
+            cx.nonneg(key, v)?;
+        }
+        if !(d.radius > 0.0 && d.radius.is_finite()) {
+            return Err(cx.err("radius must be > 0"));
+        }
+        let lr = cx.moving_link(&d.rim, "rim")?;
+        let a_l = DVec3::from_array(d.axis);
+        if !(a_l.length() > 1e-9 && a_l.is_finite()) {
+            return Err(cx.err("axis must be a non-zero vector"));
+        }
+        let centre_b = cx.point(lr, d.centre);
+        let axis_b = lr.x_body_link.rotation * a_l.normalize();
+        let x0 = cx.model.bodies[lr.body].x_world_body0;
+        let a_w = x0.rotation * axis_b;
+        if a_w.z.abs() > 0.999 {
+            return Err(cx.err(
+                "the spin axis is vertical at the URDF pose; a tyre needs a wheel standing on the road",
+            ));
+        }
+        let p0 = lowest_point(tp(&x0, centre_b), a_w, d.radius);
+        let slot = cx.road_slot();
+        Ok(Box::new(ThreeAxisTyre {
+            name: cx.name().to_string(),
+            group: cx.group(),
+            rim: lr.body,
+            centre_b,
+            axis_b,
+            radius: d.radius,
+            material_b: tp(&x0.inverse(), p0),
+            anchor: [p0.x, p0.y],
+            friction: d.friction,
+            k: DVec3::new(
+                d.circumferential_stiffness,
+                d.lateral_stiffness,
+                d.radial_stiffness,
+            ),
+            c: DVec3::new(
+                d.circumferential_damping,
+                d.lateral_damping,
+                d.radial_damping,
+            ),
+            lift_off: d.lift_off,
+            slot,
+        }))
     }
 }
 

@@ -148,8 +148,10 @@ pub fn prepare(
         }
         w.set_velocities(&vel);
     }
-    // Railway vehicles start rolling at their initial speed.
-    crate::rail::vehicle::rolling::apply(&mut w)?;
+    // Domain start hooks (rolling starts at the model's initial speed).
+    for hook in crate::force::registry::START_HOOKS {
+        hook(&mut w)?;
+    }
     // Step check.
     let limit = if w.ndofs > 0 && w.ndofs <= 600 {
         let saved = w.save_state();

@@ -3,15 +3,13 @@
 
 use super::*;
 use crate::force::BodyPoint;
-use crate::force::bushing::Bushing;
+use crate::force::build::BuildCx;
 use crate::force::input_force::InputForce;
 use crate::force::joint_spring::{JointAxisKind, JointSpring};
-use crate::force::spring_damper::SpringDamper;
+use crate::force::registry;
 use crate::model::BodyParent;
-use crate::model::description::{ElementDesc, InputDesc, LoopKind};
+use crate::model::description::{InputDesc, LoopKind};
 use crate::model::urdf::JointKind;
-use crate::road::point_tyre::PointTyre;
-use crate::road::three_axis_tyre::ThreeAxisTyre;
 
 /// What a named input drives.
 #[derive(Clone, Debug)]
@@ -105,8 +103,7 @@ fn locked_mask(kind: JointKind) -> JointAxesMask {
 }
 
 pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
-    let d = &model.desc;
-    let s = &d.scenario;
+    let s = &model.desc.scenario;
     let mut phys = PhysicsWorld::new();
     phys.gravity = model.gravity;
     phys.integration_parameters.dt = s.dt;
@@ -118,6 +115,69 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     // game stability; both would clip physics, so they are lifted.
     phys.integration_parameters.normalized_max_linear_velocity = f64::MAX;
 
+    let handles = insert_bodies(&model, &mut phys)?;
+    let dofs = dof_layout(&model, &mut phys, &handles);
+    let loops = insert_loops(&model, &mut phys, &handles)?;
+    let (mut elements, n_slots) = build_elements(&model)?;
+    add_urdf_damping(&model, &mut elements);
+    let inputs = build_inputs(&model, &mut elements)?;
+    let road = build_road(&model, &elements)?;
+    let (enabled, road_enabled) = switches(&model, &elements)?;
+    let mut controllers = Vec::new();
+    for build in registry::CONTROLLERS {
+        controllers.extend(build(&model)?);
+    }
+
+    let DofLayout {
+        dynamics,
+        blocks,
+        ndofs,
+        joint_dofs,
+    } = dofs;
+
+    let nb = model.bodies.len();
+    let nj = model.joints.len();
+    let n_inputs = inputs.len();
+    let mut w = World {
+        model: model.clone(),
+        phys,
+        handles,
+        dynamics,
+        blocks,
+        ndofs,
+        joint_dofs,
+        elements,
+        enabled,
+        inputs,
+        input_values: vec![0.0; n_inputs],
+        input_rates: vec![0.0; n_inputs],
+        excitation: vec![Excitation::default(); n_slots],
+        road,
+        road_enabled,
+        controllers,
+        loops,
+        prescribed: Vec::new(),
+        prescribed_free: Vec::new(),
+        t: 0.0,
+        dt: s.dt,
+        states: vec![BodyState::GROUND; nb],
+        jstates: vec![
+            JointState {
+                q: [0.0; 3],
+                qd: [0.0; 3],
+                frame_w: Pose::IDENTITY
+            };
+            nj
+        ],
+        forces: Forces::new(nb),
+    };
+    w.update_excitation();
+    w.refresh();
+    Ok(w)
+}
+
+/// Rigid bodies and multibody joints; the handles in body order.
+fn insert_bodies(model: &Model, phys: &mut PhysicsWorld) -> Result<Vec<RigidBodyHandle>> {
     // Bodies.
     let mut handles = Vec::with_capacity(model.bodies.len());
     for body in &model.bodies {
@@ -159,6 +219,19 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                 )
             })?;
     }
+    Ok(handles)
+}
+
+/// Generalized coordinates: body dynamics, DOF blocks, joint DOFs.
+struct DofLayout {
+    dynamics: Vec<BodyDyn>,
+    blocks: Vec<Block>,
+    ndofs: usize,
+    joint_dofs: Vec<(usize, usize, usize)>,
+}
+
+/// Settles the multibodies (root types, no default damping) and lays out their DOFs.
+fn dof_layout(model: &Model, phys: &mut PhysicsWorld, handles: &[RigidBodyHandle]) -> DofLayout {
     // Settle root types, zero rapier's default joint damping.
     let mb_indices: Vec<MultibodyIndex> = {
         let mut v = Vec::new();
@@ -244,8 +317,22 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
         let off = mb.link(id.id).expect("link").assembly_id();
         joint_dofs.push((block, id.id, off));
     }
+    DofLayout {
+        dynamics,
+        blocks,
+        ndofs,
+        joint_dofs,
+    }
+}
 
+/// Loop closures as impulse joints.
+fn insert_loops(
+    model: &Model,
+    phys: &mut PhysicsWorld,
+    handles: &[RigidBodyHandle],
+) -> Result<Vec<LoopInfo>> {
     // Loop closures as impulse joints.
+    let d = &model.desc;
     let mut loops = Vec::new();
     for (name, l) in &d.loops {
         let what = format!("loops.{name}");
@@ -324,337 +411,22 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             locked: locked.bits(),
         });
     }
+    Ok(loops)
+}
 
-    // Elements.
-    let mut elements: Vec<Box<dyn ForceElement>> = Vec::new();
-    let mut n_slots = 0;
-    let mut tyre_slots: Vec<(String, usize)> = Vec::new();
-    let urdf_pose_views = UrdfPose::new(&model);
-    let mut rail = crate::rail::vehicle::RailBuild::new();
-    for (name, e) in &d.elements {
-        let what = format!("elements.{name}");
-        let finite = |v: f64, key: &str, nonneg: bool| -> Result<()> {
-            if !v.is_finite() || (nonneg && v < 0.0) {
-                Err(Error::input(
-                    &model.path,
-                    format!(
-                        "{what}: {key} = {v} must be finite{}",
-                        if nonneg { " and ≥ 0" } else { "" }
-                    ),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        match e {
-            ElementDesc::SpringDamper {
-                link1,
-                point1,
-                link2,
-                point2,
-                stiffness,
-                damping,
-                free_length,
-                preload,
-                group,
-            } => {
-                finite(*stiffness, "stiffness", true)?;
-                finite(*damping, "damping", true)?;
-                let l1 = model.resolve_link(link1, &what)?;
-                let l2 = model.resolve_link(link2, &what)?;
-                let a = BodyPoint {
-                    body: l1.body,
-                    p_b: model.point_in_body(l1, *point1),
-                };
-                let b = BodyPoint {
-                    body: l2.body,
-                    p_b: model.point_in_body(l2, *point2),
-                };
-                let len0 =
-                    (urdf_pose_views.point(&model, b) - urdf_pose_views.point(&model, a)).length();
-                let l0 = match (free_length, preload) {
-                    (Some(l0), None) => {
-                        finite(*l0, "free_length", true)?;
-                        *l0
-                    }
-                    (None, Some(p)) => {
-                        finite(*p, "preload", false)?;
-                        if *stiffness <= 0.0 && *p != 0.0 {
-                            return Err(Error::input(
-                                &model.path,
-                                format!("{what}: a preload needs stiffness > 0"),
-                            ));
-                        }
-                        if *stiffness > 0.0 {
-                            len0 - p / stiffness
-                        } else {
-                            len0
-                        }
-                    }
-                    _ => {
-                        return Err(Error::input(
-                            &model.path,
-                            format!("{what}: give exactly one of free_length or preload"),
-                        ));
-                    }
-                };
-                if len0 < 1e-9 {
-                    return Err(Error::input(
-                        &model.path,
-                        format!(
-                            "{what}: point1 and point2 coincide at the URDF pose; the spring has no direction"
-                        ),
-                    ));
-                }
-                elements.push(Box::new(SpringDamper {
-                    name: name.clone(),
-                    group: group.clone(),
-                    a,
-                    b,
-                    k: *stiffness,
-                    c: *damping,
-                    l0,
-                }));
-            }
-            ElementDesc::JointSpring {
-                joint,
-                stiffness,
-                damping,
-                preload,
-                group,
-            } => {
-                finite(*stiffness, "stiffness", true)?;
-                finite(*damping, "damping", true)?;
-                finite(*preload, "preload", false)?;
-                let j = model.resolve_joint(joint, &what)?;
-                let mj = &model.joints[j];
-                let kind = match mj.kind {
-                    JointKind::Prismatic => JointAxisKind::Linear,
-                    JointKind::Revolute | JointKind::Continuous => JointAxisKind::Angular,
-                    k => {
-                        return Err(Error::input(
-                            &model.path,
-                            format!(
-                                "{what}: joint '{joint}' is {}, a joint_spring needs a 1-DOF joint",
-                                k.name()
-                            ),
-                        ));
-                    }
-                };
-                elements.push(Box::new(JointSpring {
-                    name: name.clone(),
-                    group: group.clone(),
-                    joint: j,
-                    kind,
-                    parent: mj.parent_body,
-                    child: mj.child_body,
-                    k: *stiffness,
-                    c: *damping,
-                    preload: *preload,
-                }));
-            }
-            ElementDesc::Bushing {
-                link1,
-                link2,
-                origin,
-                rpy,
-                stiffness,
-                damping,
-                rot_stiffness,
-                rot_damping,
-                preload,
-                group,
-            } => {
-                for x in preload.unwrap_or([0.0; 3]) {
-                    finite(x, "preload", false)?;
-                }
-                for (k, v) in [
-                    ("stiffness", stiffness),
-                    ("damping", damping),
-                    ("rot_stiffness", rot_stiffness),
-                    ("rot_damping", rot_damping),
-                ] {
-                    for x in v {
-                        finite(*x, k, true)?;
-                    }
-                }
-                let l1 = model.resolve_link(link1, &what)?;
-                let l2 = model.resolve_link(link2, &what)?;
-                if l1.body == l2.body {
-                    return Err(Error::input(
-                        &model.path,
-                        format!("{what}: link1 and link2 are on the same rigid body"),
-                    ));
-                }
-                let x_l1_f = pose_from_xyz_rpy(*origin, rpy.unwrap_or([0.0; 3]));
-                let x_b1_f = l1.x_body_link * x_l1_f;
-                let x_w_f = model.bodies[l1.body].x_world_body0 * x_b1_f;
-                let x_b2_f = model.bodies[l2.body].x_world_body0.inverse() * x_w_f;
-                elements.push(Box::new(Bushing {
-                    name: name.clone(),
-                    group: group.clone(),
-                    body1: l1.body,
-                    body2: l2.body,
-                    x_b1_f,
-                    x_b2_f,
-                    k: DVec3::from_array(*stiffness),
-                    c: DVec3::from_array(*damping),
-                    kr: DVec3::from_array(*rot_stiffness),
-                    cr: DVec3::from_array(*rot_damping),
-                    f0: DVec3::from_array(preload.unwrap_or([0.0; 3])),
-                }));
-            }
-            ElementDesc::PointTyre {
-                wheel,
-                centre,
-                radius,
-                stiffness,
-                damping,
-                group,
-            } => {
-                finite(*stiffness, "stiffness", true)?;
-                finite(*damping, "damping", true)?;
-                if !(*radius > 0.0 && radius.is_finite()) {
-                    return Err(Error::input(
-                        &model.path,
-                        format!("{what}: radius must be > 0"),
-                    ));
-                }
-                let lw = model.resolve_link(wheel, &what)?;
-                if lw.body == 0 {
-                    return Err(Error::input(
-                        &model.path,
-                        format!("{what}: the wheel cannot be the ground"),
-                    ));
-                }
-                let slot = n_slots;
-                n_slots += 1;
-                tyre_slots.push((name.clone(), slot));
-                elements.push(Box::new(PointTyre {
-                    name: name.clone(),
-                    group: group.clone(),
-                    wheel: BodyPoint {
-                        body: lw.body,
-                        p_b: model.point_in_body(lw, *centre),
-                    },
-                    radius: *radius,
-                    k: *stiffness,
-                    c: *damping,
-                    slot,
-                }));
-            }
-            ElementDesc::ThreeAxisTyre {
-                rim,
-                centre,
-                axis,
-                radius,
-                radial_stiffness,
-                lateral_stiffness,
-                circumferential_stiffness,
-                radial_damping,
-                lateral_damping,
-                circumferential_damping,
-                lift_off,
-                friction,
-                group,
-            } => {
-                if let Some(mu) = friction {
-                    finite(*mu, "friction", true)?;
-                }
-                for (key, v) in [
-                    ("radial_stiffness", radial_stiffness),
-                    ("lateral_stiffness", lateral_stiffness),
-                    ("circumferential_stiffness", circumferential_stiffness),
-                    ("radial_damping", radial_damping),
-                    ("lateral_damping", lateral_damping),
-                    ("circumferential_damping", circumferential_damping),
-                ] {
-                    finite(*v, key, true)?;
-                }
-                if !(*radius > 0.0 && radius.is_finite()) {
-                    return Err(Error::input(
-                        &model.path,
-                        format!("{what}: radius must be > 0"),
-                    ));
-                }
-                let lr = model.resolve_link(rim, &what)?;
-                if lr.body == 0 {
-                    return Err(Error::input(
-                        &model.path,
-                        format!("{what}: the rim cannot be the ground"),
-                    ));
-                }
-                let a_l = DVec3::from_array(*axis);
-                if !(a_l.length() > 1e-9 && a_l.is_finite()) {
-                    return Err(Error::input(
-                        &model.path,
-                        format!("{what}: axis must be a non-zero vector"),
-                    ));
-                }
-                let centre_b = model.point_in_body(lr, *centre);
-                let axis_b = lr.x_body_link.rotation * a_l.normalize();
-                let x0 = model.bodies[lr.body].x_world_body0;
-                let a_w = x0.rotation * axis_b;
-                if a_w.z.abs() > 0.999 {
-                    return Err(Error::input(
-                        &model.path,
-                        format!(
-                            "{what}: the spin axis is vertical at the URDF pose; a tyre needs a wheel standing on the road"
-                        ),
-                    ));
-                }
-                let p0 =
-                    crate::road::three_axis_tyre::lowest_point(tp(&x0, centre_b), a_w, *radius);
-                let slot = n_slots;
-                n_slots += 1;
-                tyre_slots.push((name.clone(), slot));
-                elements.push(Box::new(ThreeAxisTyre {
-                    name: name.clone(),
-                    group: group.clone(),
-                    rim: lr.body,
-                    centre_b,
-                    axis_b,
-                    radius: *radius,
-                    material_b: tp(&x0.inverse(), p0),
-                    anchor: [p0.x, p0.y],
-                    friction: *friction,
-                    k: DVec3::new(
-                        *circumferential_stiffness,
-                        *lateral_stiffness,
-                        *radial_stiffness,
-                    ),
-                    c: DVec3::new(*circumferential_damping, *lateral_damping, *radial_damping),
-                    lift_off: *lift_off,
-                    slot,
-                }));
-            }
-            ElementDesc::MagicFormula { .. } => {
-                let slot = n_slots;
-                n_slots += 1;
-                tyre_slots.push((name.clone(), slot));
-                elements.push(Box::new(build_magic_formula(&model, name, e, slot)?));
-            }
-            ElementDesc::Bearing { .. } => {
-                elements.push(Box::new(build_bearing(&model, name, e)?));
-            }
-            ElementDesc::HubMotor { .. } => {
-                elements.push(Box::new(build_hub_motor(&model, name, e)?));
-            }
-            ElementDesc::AirResistance { .. } => {
-                elements.push(Box::new(build_air_resistance(&model, name, e)?));
-            }
-            e @ (ElementDesc::WheelRail(_)
-            | ElementDesc::GearMesh(_)
-            | ElementDesc::ShaftCoupling(_)
-            | ElementDesc::TractionDrive(_)
-            | ElementDesc::RunningResistance(_)) => {
-                elements.push(crate::rail::vehicle::build_element(
-                    &model, name, e, &mut rail,
-                )?);
-            }
-        }
+/// Every `[elements.NAME]` through its registered kind; the number of road slots.
+fn build_elements(model: &Model) -> Result<(Vec<Box<dyn ForceElement>>, usize)> {
+    let mut cx = BuildCx::new(model);
+    let mut elements = Vec::with_capacity(model.desc.elements.len());
+    for (name, e) in &model.desc.elements {
+        cx.begin(name, e.group());
+        elements.push(e.build(&mut cx)?);
     }
-    // URDF joint damping as explicit joint dampers.
+    Ok((elements, cx.n_slots()))
+}
+
+/// URDF joint damping as explicit joint dampers.
+fn add_urdf_damping(model: &Model, elements: &mut Vec<Box<dyn ForceElement>>) {
     for (k, j) in model.joints.iter().enumerate() {
         if j.damping > 0.0 {
             let kind = match j.kind {
@@ -675,10 +447,20 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             }));
         }
     }
+}
 
-    // Inputs.
+/// Named inputs; force-type inputs add their element.
+fn build_inputs(
+    model: &Model,
+    elements: &mut Vec<Box<dyn ForceElement>>,
+) -> Result<Vec<InputSpec>> {
+    // Tyres by name, for road inputs.
+    let tyre_slots: Vec<(String, usize)> = elements
+        .iter()
+        .filter_map(|e| e.excitation_slot().map(|s| (e.name().to_string(), s)))
+        .collect();
     let mut inputs = Vec::new();
-    for (name, inp) in &d.inputs {
+    for (name, inp) in &model.desc.inputs {
         let what = format!("inputs.{name}");
         let k = inputs.len();
         let dir = |v: &[f64; 3]| -> Result<DVec3> {
@@ -805,17 +587,20 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             kind,
         });
     }
+    Ok(inputs)
+}
 
-    // Road: one wheel site per tyre, x relative to the foremost tyre.
-    let road = match &d.road {
-        None => RoadState {
+/// The road: one wheel site per tyre, x relative to the foremost tyre.
+fn build_road(model: &Model, elements: &[Box<dyn ForceElement>]) -> Result<RoadState> {
+    match &model.desc.road {
+        None => Ok(RoadState {
             road: None,
             speed: None,
             vehicle_body: None,
-        },
+        }),
         Some(rd) => {
             let mut sites: Vec<crate::road::profile::WheelSite> = Vec::new();
-            for e in &elements {
+            for e in elements {
                 if let Some(slot) = e.excitation_slot() {
                     let b = e.bodies()[0];
                     let p = model.bodies[b].x_world_body0.translation;
@@ -855,18 +640,20 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
                     ));
                 }
             };
-            RoadState {
+            Ok(RoadState {
                 road: Some(r),
                 speed,
                 vehicle_body,
-            }
+            })
         }
-    };
+    }
+}
 
-    // Switches.
+/// `[switches]`: which elements are on, and whether the road is.
+fn switches(model: &Model, elements: &[Box<dyn ForceElement>]) -> Result<(Vec<bool>, bool)> {
     let mut road_enabled = true;
     let mut enabled = vec![true; elements.len()];
-    for (key, on) in &d.switches {
+    for (key, on) in &model.desc.switches {
         let mut hit = false;
         if key == "road" {
             road_enabled = *on;
@@ -884,7 +671,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
         }
         if !hit {
             let mut known: Vec<String> = vec!["road".into(), "track".into()];
-            for e in &elements {
+            for e in elements {
                 known.push(e.type_name().into());
                 if let Some(g) = e.group() {
                     known.push(g.into());
@@ -901,65 +688,5 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
             ));
         }
     }
-
-    let driver = match &d.driver {
-        Some(dd) => Some(build_driver(&model, dd)?),
-        None => None,
-    };
-
-    let nb = model.bodies.len();
-    let nj = model.joints.len();
-    let n_inputs = inputs.len();
-    let mut w = World {
-        model: model.clone(),
-        phys,
-        handles,
-        dynamics,
-        blocks,
-        ndofs,
-        joint_dofs,
-        elements,
-        enabled,
-        inputs,
-        input_values: vec![0.0; n_inputs],
-        input_rates: vec![0.0; n_inputs],
-        excitation: vec![Excitation::default(); n_slots],
-        road,
-        road_enabled,
-        driver,
-        loops,
-        prescribed: Vec::new(),
-        prescribed_free: Vec::new(),
-        t: 0.0,
-        dt: s.dt,
-        states: vec![BodyState::GROUND; nb],
-        jstates: vec![
-            JointState {
-                q: [0.0; 3],
-                qd: [0.0; 3],
-                frame_w: Pose::IDENTITY
-            };
-            nj
-        ],
-        forces: Forces::new(nb),
-    };
-    w.update_excitation();
-    w.refresh();
-    Ok(w)
-}
-
-use super::elements_ev::{
-    build_air_resistance, build_bearing, build_driver, build_hub_motor, build_magic_formula,
-};
-
-/// Body poses at the URDF pose, for element set-up.
-struct UrdfPose;
-
-impl UrdfPose {
-    fn new(_m: &Model) -> Self {
-        UrdfPose
-    }
-    fn point(&self, m: &Model, p: BodyPoint) -> DVec3 {
-        tp(&m.bodies[p.body].x_world_body0, p.p_b)
-    }
+    Ok((enabled, road_enabled))
 }

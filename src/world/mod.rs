@@ -2,7 +2,7 @@
 //! excitation and inputs, stepping, and a generalized-coordinate view of the
 //! state used by equilibrium and linearization.
 //!
-//! Per step: the driver (if any) writes its demands into inputs → element
+//! Per step: controllers (a driver, …) write their inputs → element
 //! internal states advance → elements evaluate from the
 //! current state → wrenches are applied to the rapier bodies → rapier steps
 //! (symplectic Euler) → the state view is refreshed.
@@ -22,12 +22,15 @@
 
 mod assemble;
 pub mod constraints;
-mod elements_ev;
 pub mod equilibrium;
+mod rolling;
+mod snapshot;
 pub mod state;
 
 use crate::error::{Error, Result};
-use crate::force::{BodyState, Excitation, ForceElement, Forces, JointState, StateView};
+use crate::force::{
+    BodyState, Controller, Excitation, ForceElement, Forces, JointState, StateView,
+};
 use crate::math::*;
 use crate::model::Model;
 use rapier3d_f64::na::{DMatrix, DVector};
@@ -35,6 +38,7 @@ use rapier3d_f64::prelude::*;
 use std::sync::Arc;
 
 pub use assemble::{InputKind, InputSpec, LoopInfo};
+pub use snapshot::FullState;
 
 /// How a body's motion is represented.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,8 +84,8 @@ pub struct World {
     pub excitation: Vec<Excitation>,
     pub road: assemble::RoadState,
     pub road_enabled: bool,
-    /// Longitudinal driver writing torque demands before each step (`[driver]`).
-    pub driver: Option<crate::road::driver::VehicleDriver>,
+    /// Controllers writing inputs before each step (a `[driver]`, …).
+    pub controllers: Vec<Box<dyn Controller>>,
     pub loops: Vec<LoopInfo>,
     /// Free bodies whose centre of mass is driven along a direction by a
     /// prescribed-motion input with free other DOF: (input, body, direction,
@@ -225,9 +229,9 @@ impl World {
     /// One fixed step of length `dt`.
     pub fn step(&mut self) -> Result<()> {
         let dt = self.dt;
-        // The driver sets the demands of the step from the current state.
-        if let Some(d) = self.driver.as_mut() {
-            d.update(self.t, dt, &self.states, &mut self.input_values);
+        // Controllers set the inputs of the step from the current state.
+        for c in &mut self.controllers {
+            c.update(self.t, dt, &self.states, &mut self.input_values);
         }
         // Internal states of elements advance over [t, t + dt] from the current state.
         {

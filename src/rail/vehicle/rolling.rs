@@ -12,15 +12,15 @@
 //!   coupling axis;
 //! - every other body: zero.
 //!
-//! For a free body the twist is its velocity; for a multibody the joint
-//! velocities solve `J q̇ = twist` for all its links in the least-squares
-//! sense (exact when the targets are kinematically consistent, which the
-//! residual check confirms).
+//! The joint velocities follow from these twists in
+//! [`World::set_rolling_velocities`].
 
 use super::*;
-use crate::model::description::ElementDesc;
-use crate::world::{BlockKind, BodyDyn, World};
-use rapier3d_f64::na::{DMatrix, DVector};
+use crate::drivetrain::gear_mesh_element::GearMeshElement;
+use crate::drivetrain::shaft_coupling::ShaftCoupling;
+use crate::force::build::revolute;
+use crate::rail::wheel_rail::WheelRail;
+use crate::world::World;
 
 /// Sets the rolling-start velocities of a railway model (no-op without a
 /// `[railway]` section or at zero speed).
@@ -47,7 +47,7 @@ pub fn apply(w: &mut World) -> Result<()> {
     };
     let r0 = 0.5e-3 * profile.wheel_diameter_mm;
     for (name, e) in &model.desc.elements {
-        if let ElementDesc::WheelRail(d) = e {
+        if let Some(d) = e.get::<WheelRail>() {
             let what = format!("elements.{name}");
             let lf = model.resolve_link(&d.wheel, &what)?;
             let x0 = w.body_states()[lf.body].pose;
@@ -61,96 +61,33 @@ pub fn apply(w: &mut World) -> Result<()> {
     for _ in 0..4 {
         for (name, e) in &model.desc.elements {
             let what = format!("elements.{name}");
-            match e {
-                ElementDesc::GearMesh(d) => {
-                    let Some(gm) = &r.gear_mesh else { continue };
-                    let ratio = gm.gear_teeth as f64 / gm.pinion_teeth as f64;
-                    let (pj, _, housing, pinion) = revolute(&model, &d.pinion_joint, &what)?;
-                    let fp = w.joint_states()[pj].frame_w;
-                    let a_p = fp.rotation * DVec3::X;
-                    let (_, _, gp, gc) = revolute(&model, &d.gear_joint, &what)?;
-                    let gear = if gc == housing { gp } else { gc };
-                    if spin[pinion].is_some() {
-                        continue;
-                    }
-                    if let Some((wg, _)) = spin[gear] {
-                        let theta_g = wg.dot(-a_p);
-                        spin[pinion] = Some((a_p * (ratio * theta_g), fp.translation));
-                    }
+            if let Some(d) = e.get::<GearMeshElement>() {
+                let Some(gm) = &r.gear_mesh else { continue };
+                let ratio = gm.gear_teeth as f64 / gm.pinion_teeth as f64;
+                let (pj, _, housing, pinion) = revolute(&model, &d.pinion_joint, &what)?;
+                let fp = w.joint_states()[pj].frame_w;
+                let a_p = fp.rotation * DVec3::X;
+                let (_, _, gp, gc) = revolute(&model, &d.gear_joint, &what)?;
+                let gear = if gc == housing { gp } else { gc };
+                if spin[pinion].is_some() {
+                    continue;
                 }
-                ElementDesc::ShaftCoupling(d) => {
-                    let (j1, _, _, c1) = revolute(&model, &d.joint1, &what)?;
-                    let (j2, _, _, c2) = revolute(&model, &d.joint2, &what)?;
-                    let a1 = w.joint_states()[j1].frame_w.rotation * DVec3::X;
-                    let origin = |j: usize| w.joint_states()[j].frame_w.translation;
-                    match (spin[c1], spin[c2]) {
-                        (Some((w1, _)), None) => spin[c2] = Some((a1 * w1.dot(a1), origin(j2))),
-                        (None, Some((w2, _))) => spin[c1] = Some((a1 * w2.dot(a1), origin(j1))),
-                        _ => {}
-                    }
+                if let Some((wg, _)) = spin[gear] {
+                    let theta_g = wg.dot(-a_p);
+                    spin[pinion] = Some((a_p * (ratio * theta_g), fp.translation));
                 }
-                _ => {}
+            } else if let Some(d) = e.get::<ShaftCoupling>() {
+                let (j1, _, _, c1) = revolute(&model, &d.joint1, &what)?;
+                let (j2, _, _, c2) = revolute(&model, &d.joint2, &what)?;
+                let a1 = w.joint_states()[j1].frame_w.rotation * DVec3::X;
+                let origin = |j: usize| w.joint_states()[j].frame_w.translation;
+                match (spin[c1], spin[c2]) {
+                    (Some((w1, _)), None) => spin[c2] = Some((a1 * w1.dot(a1), origin(j2))),
+                    (None, Some((w2, _))) => spin[c1] = Some((a1 * w2.dot(a1), origin(j1))),
+                    _ => {}
+                }
             }
         }
     }
-    let v_lin = DVec3::new(v0, 0.0, 0.0);
-    let states = w.body_states().to_vec();
-    let twist = |b: usize| -> [f64; 6] {
-        let com = states[b].pose.translation;
-        let (om, v) = match spin[b] {
-            Some((om, p)) => (om, v_lin + om.cross(com - p)),
-            None => (DVec3::ZERO, v_lin),
-        };
-        [v.x, v.y, v.z, om.x, om.y, om.z]
-    };
-    let mut vel = vec![0.0; w.ndofs];
-    for (bi, bl) in w.blocks.iter().enumerate() {
-        match bl.kind {
-            BlockKind::Free(b) => {
-                vel[bl.offset..bl.offset + 6].copy_from_slice(&twist(b));
-            }
-            BlockKind::Multibody(_) => {
-                let members: Vec<usize> = (0..nb)
-                    .filter(
-                        |&b| matches!(w.dynamics[b], BodyDyn::Link { block, .. } if block == bi),
-                    )
-                    .collect();
-                let n = bl.ndofs;
-                let mut a = DMatrix::zeros(6 * members.len(), n);
-                let mut t = DVector::zeros(6 * members.len());
-                for (k, &b) in members.iter().enumerate() {
-                    let Some((_, j)) = w.body_jacobian(b) else {
-                        continue;
-                    };
-                    a.view_mut((6 * k, 0), (6, n)).copy_from(&j);
-                    let tw = twist(b);
-                    for i in 0..6 {
-                        t[6 * k + i] = tw[i];
-                    }
-                }
-                let x = a
-                    .clone()
-                    .svd(true, true)
-                    .solve(&t, 1e-12)
-                    .map_err(|e| Error::simulation(0.0, format!("rolling start: {e}")))?;
-                let res = (&a * &x - &t).amax();
-                if res > 1e-6 * (1.0 + t.amax()) {
-                    let names: Vec<&str> = members
-                        .iter()
-                        .map(|&b| model.bodies[b].name.as_str())
-                        .collect();
-                    return Err(Error::input(
-                        &model.path,
-                        format!(
-                            "rolling start: the spins of [{}] are not consistent with their joints (residual {res:.3e}); a spinning wheel, pinion or rotor needs a revolute joint about its axle",
-                            names.join(", ")
-                        ),
-                    ));
-                }
-                vel[bl.offset..bl.offset + n].copy_from_slice(x.as_slice());
-            }
-        }
-    }
-    w.set_velocities(&vel);
-    Ok(())
+    w.set_rolling_velocities(v0, &spin)
 }
