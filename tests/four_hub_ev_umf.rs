@@ -37,12 +37,10 @@ fn machine_of(path: &str) -> (PmsmDriveConfig, MachineGeometry, f64) {
     (cfg, geo, k_b)
 }
 
-fn bearing_radial_stiffness(e: &emvib::model::description::ElementDesc) -> f64 {
-    match e {
-        emvib::model::description::ElementDesc::Bearing {
-            radial_stiffness, ..
-        } => *radial_stiffness,
-        _ => panic!("bearing_rl is not a bearing"),
+fn bearing_radial_stiffness(e: &emvib::force::registry::ElementDesc) -> f64 {
+    match e.get::<emvib::machines::bearing::Bearing>() {
+        Some(d) => d.radial_stiffness,
+        None => panic!("bearing_rl is not a bearing"),
     }
 }
 
