@@ -2,8 +2,8 @@
 
 mod metro_common;
 
-use emvib::machines::dtc::{DriveReference, DtcDrive, DtcDriveConfig, FluxPath};
 use emvib::drivetrain::{GearMesh, GearMeshSpec, MeshState};
+use emvib::machines::dtc::{DriveReference, DtcDrive, DtcDriveConfig, FluxPath};
 use emvib::signal::psd::{WelchConfig, amplitude_spectrum, line_and_background};
 use metro_common::*;
 use std::f64::consts::{PI, TAU};
