@@ -223,9 +223,9 @@ fn check(case: &Case, w: &mut World) {
         let s = w.body_states();
         let mut net_f = emvib::math::DVec3::ZERO;
         let mut net_m = emvib::math::DVec3::ZERO;
-        for b in 0..f1.f.len() {
-            net_f += f1.f[b];
-            net_m += f1.tau[b] + s[b].pose.translation.cross(f1.f[b]);
+        for ((f, tau), sb) in f1.f.iter().zip(&f1.tau).zip(s.iter()) {
+            net_f += *f;
+            net_m += *tau + sb.pose.translation.cross(*f);
         }
         let lever = s
             .iter()

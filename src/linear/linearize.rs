@@ -310,7 +310,7 @@ fn reduction_basis(
             }
             if let Some(l) = w.loops.iter().find(|l| l.body1 == b || l.body2 == b) {
                 return Err(Error::input(
-                    &model_path,
+                    model_path,
                     format!(
                         "input '{}': a fixed body cannot be part of loop '{}'",
                         w.inputs[k].name, l.name
