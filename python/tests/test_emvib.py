@@ -135,9 +135,9 @@ def test_ctrl_c_stops_a_long_run():
 
 
 def test_simulation_failure_raises_like_the_cli(tmp_path):
-    # Table 1's hub bearing cannot carry the coupled motor: the launch stops
-    # with rotor-stator contact after about 0.1 s (README, four_hub_ev.toml).
-    ev = REPO / "models" / "four_hub_ev.toml"
+    # Table 1's hub bearing cannot carry the 450 N m machine: the launch stops
+    # with rotor-stator contact after about 0.1 s (models/four_hub_ev.md).
+    ev = REPO / "models" / "four_hub_ev_450nm_table1.toml"
     with pytest.raises(emvib.SimulationError) as e:
         emvib.load(ev).run(duration=0.12, outputs=["ecc_rl"])
     assert e.value.exit_code == 1
