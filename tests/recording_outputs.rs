@@ -42,7 +42,7 @@ fn text_of(cs: &[(bool, Chunk)], entity: &str) -> String {
 fn channel_series(cs: &[(bool, Chunk)]) -> (serde_json::Value, HashMap<String, Vec<(f64, f64)>>) {
     let meta: serde_json::Value = serde_json::from_str(&text_of(cs, "/meta/channels")).unwrap();
     let scalars = rerun::Scalars::descriptor_scalars().component;
-    let timeline = rerun::time::TimelineName::new("sim_time");
+    let timeline = rerun::time::TimelineName::from_static_str("sim_time");
     let mut out = HashMap::new();
     for ch in meta.as_array().unwrap() {
         let ent = format!("/{}", ch["entity"].as_str().unwrap());
