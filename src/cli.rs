@@ -1,13 +1,14 @@
 //! Command-line interface (`emvib --help`).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::linear::{frf, linearize, modal, ss};
 use crate::model::{self, BodyParent, Model};
 use crate::sim::{self, RunOptions};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+
+pub mod checks;
 
 /// emvib — electro-mechanical vehicle vibration simulator.
 #[derive(Parser, Debug)]
@@ -15,11 +16,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
     name = "emvib",
     version,
     about = "Electro-mechanical vehicle vibration: multibody vehicles (URDF + TOML) on rapier3d-f64, electric drives, road and track excitation, modal and frequency-response analysis.",
-    after_help = "Examples:\n  emvib run models/quarter_car.toml --duration 2 --csv recordings/qc.csv\n  emvib check models/quarter_car.toml\n  emvib modal models/quarter_car.toml --json\n  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg\n  emvib run models/quarter_car.toml --set elements.suspension.stiffness=25e3\n  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61\n\nExit codes: 0 ok, 1 simulation failure, 2 bad input or usage."
+    after_help = "Examples:\n  emvib run models/quarter_car.toml --duration 2 --csv recordings/qc.csv\n  emvib check models/quarter_car.toml\n  emvib modal models/quarter_car.toml --json\n  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg\n  emvib run models/quarter_car.toml --set elements.suspension.stiffness=25e3\n  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61\n\nExit codes: 0 ok, 1 simulation failure or write error, 2 bad input or usage, 130 interrupted (SIGINT, SIGTERM or SIGHUP: the outputs hold everything up to then)."
 )]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Allow runs of more than 1e8 steps or output samples and sweeps of more
+    /// than 1e5 points (refused by default as a likely typo).
+    #[arg(long, global = true)]
+    pub allow_large: bool,
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -180,6 +185,7 @@ pub fn load(m: &ModelArgs, extra: &[String]) -> Result<Arc<Model>> {
 
 /// Entry point used by the binary; returns the process exit code.
 pub fn main_with(cli: Cli) -> u8 {
+    checks::set_allow_large(cli.allow_large);
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -201,22 +207,15 @@ fn dispatch(cli: Cli) -> Result<u8> {
             no_equilibrium,
             quiet,
         } => {
-            let mut extra = Vec::new();
-            if let Some(d) = duration {
-                extra.push(format!("scenario.duration={d}"));
-            }
-            if let Some(d) = dt {
-                extra.push(format!("scenario.dt={d}"));
-            }
+            let extra = checks::run_flags(duration, dt)?;
             let model = load(&m, &extra)?;
+            checks::run_size(&model)?;
             for w in &model.warnings {
                 eprintln!("warning: {w}");
             }
             let out =
                 out.unwrap_or_else(|| PathBuf::from(format!("recordings/{}.rrd", model.name)));
-            let stop = Arc::new(AtomicBool::new(false));
-            let s2 = stop.clone();
-            let _ = ctrlc::set_handler(move || s2.store(true, Ordering::Relaxed));
+            let stop = crate::sim::interrupt::install();
             let opts = RunOptions {
                 rrd: Some(out),
                 csv,
@@ -260,11 +259,22 @@ fn dispatch(cli: Cli) -> Result<u8> {
                 eprintln!("error: {f}");
                 return Ok(1);
             }
-            Ok(if s.interrupted { 1 } else { 0 })
+            Ok(if s.interrupted {
+                checks::interrupted(&s)
+            } else {
+                0
+            })
         }
         Command::Check { m } => {
             let model = load(&m, &[])?;
             check(&model)?;
+            // Everything `run` checks before its first step, too.
+            if let Some(l) = checks::like_run(&model)? {
+                println!(
+                    "step: dt = {:.3e} s; stability limit {:.3e} s (mode at {:.1} Hz)",
+                    model.desc.scenario.dt, l.dt_max, l.frequency_hz
+                );
+            }
             Ok(0)
         }
         Command::Modal {
@@ -274,6 +284,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
             no_equilibrium,
         } => {
             let model = load(&m, &[])?;
+            checks::outputs(&model, &[(out.as_deref(), "--out")])?;
             let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
             let lm = linearize(&mut w, &[], &[])?;
             let res = modal::modal(&w, &lm);
@@ -307,13 +318,12 @@ fn dispatch(cli: Cli) -> Result<u8> {
             verify_rms,
             no_equilibrium,
         } => {
-            if !(fmin > 0.0 && fmax > fmin && points >= 2) {
-                return Err(Error::input(
-                    "--fmin/--fmax/--points",
-                    "need 0 < fmin < fmax and points ≥ 2",
-                ));
-            }
+            checks::frf_args(fmin, fmax, points)?;
             let model = load(&m, &[])?;
+            checks::outputs(
+                &model,
+                &[(csv.as_deref(), "--csv"), (plot.as_deref(), "--plot")],
+            )?;
             let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
             let lm = linearize(&mut w, std::slice::from_ref(&input), &output)?;
             let freqs = frf::log_grid(fmin, fmax, points);
@@ -339,11 +349,10 @@ fn dispatch(cli: Cli) -> Result<u8> {
             json,
             no_equilibrium,
         } => {
-            let extra: Vec<String> = duration
-                .map(|d| format!("scenario.duration={d}"))
-                .into_iter()
-                .collect();
+            let extra = checks::run_flags(duration, None)?;
             let model = load(&m, &extra)?;
+            checks::run_size(&model)?;
+            checks::outputs(&model, &[(csv.as_deref(), "--csv")])?;
             let r = crate::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
             if json {
                 println!(
@@ -386,6 +395,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
             no_equilibrium,
         } => {
             let model = load(&m, &[])?;
+            checks::outputs(&model, &[(Some(&out), "--out")])?;
             let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
             let lm = linearize(&mut w, &input, &output)?;
             let s = ss::state_space(&lm);
@@ -410,14 +420,10 @@ fn dispatch(cli: Cli) -> Result<u8> {
     }
 }
 
-/// Writes a text file, creating its folder.
+/// Writes a text file, creating its folder (through a locked
+/// `<name>.partial` renamed when complete, [`crate::record::output`]).
 pub fn write_file(path: &Path, text: &str) -> Result<()> {
-    if let Some(d) = path.parent() {
-        if !d.as_os_str().is_empty() {
-            std::fs::create_dir_all(d).map_err(|e| Error::output(d, e))?;
-        }
-    }
-    std::fs::write(path, text).map_err(|e| Error::output(path, e))
+    crate::record::output::write_text(path, text)
 }
 
 fn print_modes(res: &modal::ModalResult) {

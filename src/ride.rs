@@ -83,8 +83,10 @@ pub fn ride(
     let mut max_loop = loop_error(&w);
     let t0 = std::time::Instant::now();
     sensors.sample(&w);
+    let mut dog = crate::sim::watchdog::Watchdog::new(&w);
     for _ in 0..n_steps {
         w.step()?;
+        dog.after_step(&w)?;
         max_loop = max_loop.max(loop_error(&w));
         sensors.sample(&w);
         let t = w.t;

@@ -1,6 +1,9 @@
 //! Running a scenario: world set-up (equilibrium, initial conditions, step
 //! check), the fixed-step loop with sensors and outputs, and its summary.
 
+pub mod interrupt;
+pub mod watchdog;
+
 use crate::error::{Error, Result};
 use crate::linear::{linearize, modal};
 use crate::model::Model;
@@ -102,10 +105,13 @@ pub fn prepare(
     let eq = if equilibrium {
         let r = w.solve_equilibrium(50);
         if !r.converged {
+            let culprit = watchdog::largest_element_on_dof(&w, &r.worst_dof)
+                .map(|e| format!(", where the largest force comes from {e}"))
+                .unwrap_or_default();
             return Err(Error::simulation(
                 0.0,
                 format!(
-                    "static equilibrium not found after {} iterations: residual {:.3e} on '{}'; check supports and preloads, or start from the URDF pose with --no-equilibrium",
+                    "static equilibrium not found after {} iterations: residual {:.3e} on '{}'{culprit}; check supports and preloads (a very stiff element also stalls the solver), or start from the URDF pose with --no-equilibrium, where the step check then tells whether dt suits that stiffness",
                     r.iterations, r.residual, r.worst_dof
                 ),
             ));
@@ -250,6 +256,12 @@ pub fn run(
 ) -> Result<RunSummary> {
     let sc = model.desc.scenario.clone();
     let equilibrium = opts.equilibrium.unwrap_or(sc.equilibrium);
+    // Outputs never overwrite an input or each other (exit 2 before any work).
+    let mut claimed = crate::record::output::OutputSet::for_model(&model);
+    claimed.claim_all(&[(opts.rrd.as_deref(), "--out"), (opts.csv.as_deref(), "--csv")])?;
+    if let Some(d) = &opts.plots {
+        claimed.claim_dir(d, "--plots")?;
+    }
     let (mut w, eq, limit) = prepare(model.clone(), equilibrium)?;
     let mut sensors = SensorSet::new(&w)?;
     let mut provenance = model.provenance.lines();
@@ -319,6 +331,9 @@ pub fn run(
                 .map(|&c| sensors.channels[c].name.clone())
                 .collect();
             let path = path_for_rate(p, r, sc.output_rate_hz);
+            if path != *p {
+                claimed.claim(&path, "--csv (the file of another rate)")?;
+            }
             let fi = csvs.len();
             for (k, &c) in cols.iter().enumerate() {
                 csv_of[c] = (fi, k);
@@ -370,6 +385,7 @@ pub fn run(
         r.log_poses(&model, w.t, w.body_states())?;
     }
     sensors.sample(&w);
+    let mut dog = watchdog::Watchdog::new(&w);
     for step in 0..n_steps {
         if stop
             .as_ref()
@@ -385,7 +401,7 @@ pub fn run(
             w.input_rates[sig.input] = d;
             w.update_excitation();
         }
-        if let Err(e) = w.step() {
+        if let Err(e) = w.step().and_then(|_| dog.after_step(&w)) {
             failure = Some(e);
             break;
         }
@@ -480,14 +496,23 @@ pub fn run(
             }
         }
     }
+    // Every output is closed, also when one of them fails.
+    let mut close_err = None;
     if let Some(r) = rrd.take() {
         if let Some(f) = &failure {
             let _ = r.log_text("failure", &f.to_string());
         }
-        r.finish()?;
+        if let Err(e) = r.finish() {
+            close_err.get_or_insert(e);
+        }
     }
     for c in csvs {
-        c.finish()?;
+        if let Err(e) = c.finish() {
+            close_err.get_or_insert(e);
+        }
+    }
+    if let Some(e) = close_err {
+        failure.get_or_insert(e);
     }
     Ok(RunSummary {
         steps,

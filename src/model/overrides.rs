@@ -14,6 +14,11 @@ use crate::error::{Error, Result};
 /// Top-level tables whose keys are names chosen by the model's author.
 const USER_MAPS: [&str; 5] = ["elements", "sensors", "inputs", "loops", "switches"];
 
+/// Top-level tables of the description that a model may leave out.
+const OPTIONAL_TABLES: [&str; 9] = [
+    "elements", "sensors", "inputs", "loops", "road", "railway", "analysis", "driver", "drive",
+];
+
 /// One parsed override.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
@@ -49,7 +54,59 @@ pub fn parse(s: &str) -> Result<Override> {
         Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.clone())),
         Err(_) => toml::Value::String(raw.clone()),
     };
-    Ok(Override { path, raw, value })
+    let o = Override { path, raw, value };
+    if let Some(k) = super::validate::find_nan(&o.value, "") {
+        let at = if k.is_empty() { String::new() } else { format!(" (at {k})") };
+        return Err(Error::input(
+            "--set",
+            format!(
+                "{}={}: nan is not a number{at}; give a finite value",
+                o.key(),
+                o.raw
+            ),
+        ));
+    }
+    if let Some(k) = find_inf(&o.value, "") {
+        let at = if k.is_empty() { String::new() } else { format!(" (at {k})") };
+        return Err(Error::input(
+            "--set",
+            format!(
+                "{}={}: not a finite number{at}; give a finite value",
+                o.key(),
+                o.raw
+            ),
+        ));
+    }
+    Ok(o)
+}
+
+/// The key of the first infinite float in `v`.
+fn find_inf(v: &toml::Value, key: &str) -> Option<String> {
+    match v {
+        toml::Value::Float(f) if f.is_infinite() => Some(key.to_string()),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| find_inf(x, &format!("{key}[{i}]"))),
+        toml::Value::Table(t) => t
+            .iter()
+            .find_map(|(k, x)| find_inf(x, &if key.is_empty() { k.clone() } else { format!("{key}.{k}") })),
+        _ => None,
+    }
+}
+
+/// The kind of value the model has at a key, when a new value cannot take its place.
+fn kind_clash(old: &toml::Value, new: &toml::Value) -> Option<&'static str> {
+    use toml::Value as V;
+    match (old, new) {
+        (V::Float(_) | V::Integer(_), V::Float(_) | V::Integer(_)) => None,
+        (V::Float(_) | V::Integer(_), _) => Some("a number"),
+        (V::Boolean(_), V::Boolean(_)) => None,
+        (V::Boolean(_), _) => Some("true or false"),
+        (V::Array(_), V::Array(_)) => None,
+        (V::Array(_), _) => Some("an array"),
+        _ => None,
+    }
 }
 
 /// Applies overrides in order. Returns, for each, whether the key already existed.
@@ -64,8 +121,20 @@ pub fn apply(root: &mut toml::Table, sets: &[Override]) -> Result<Vec<bool>> {
             // (e.g. `scenario.initial`), which the re-read then checks; a missing
             // *named* entry (`elements.NAME`, `sensors.NAME`, …) is a typo.
             let named_map = depth == 1 && USER_MAPS.contains(&o.path[0].as_str());
-            if !table.contains_key(seg) && !named_map && depth > 0 {
+            // `[switches]` is a plain map of flags, checked against the
+            // model's elements when the world is built: created when absent.
+            let creatable = depth > 0 || seg == "switches";
+            if !table.contains_key(seg) && !named_map && creatable {
                 table.insert(seg.clone(), toml::Value::Table(toml::Table::new()));
+            }
+            if depth == 0 && !table.contains_key(seg) && OPTIONAL_TABLES.contains(&seg.as_str()) {
+                return Err(Error::input(
+                    "--set",
+                    format!(
+                        "{}: the model has no [{seg}] table, and --set only changes what a description has; add a [{seg}] table to the description (or to a file that extends it) first",
+                        o.key()
+                    ),
+                ));
             }
             match table.get_mut(seg) {
                 Some(toml::Value::Table(t)) => table = t,
@@ -93,6 +162,19 @@ pub fn apply(root: &mut toml::Table, sets: &[Override]) -> Result<Vec<bool>> {
             }
         }
         let last = o.path.last().expect("non-empty path");
+        if let Some(old) = table.get(last) {
+            if let Some(want) = kind_clash(old, &o.value) {
+                return Err(Error::input(
+                    "--set",
+                    format!(
+                        "{}={}: the model's value there is {want} ({}); give {want}",
+                        o.key(),
+                        o.raw,
+                        super::validate::excerpt(&old.to_string())
+                    ),
+                ));
+            }
+        }
         existed.push(table.contains_key(last));
         table.insert(last.clone(), o.value.clone());
     }

@@ -1,16 +1,19 @@
 //! CSV output of sensor channels: `#` provenance header lines, then a header
 //! row `time_s,<channel>…` and one row per output sample. Rows are written as
 //! they are produced and flushed in chunks, so an interrupted run leaves a
-//! valid file of complete rows. Channels at different rates go to separate
+//! valid file of complete rows. The file is an [`OutputFile`]: written as
+//! `<name>.partial` under a lock and renamed when closed; a failed write
+//! (full disk) cuts it back to the last complete row. Channels at different rates go to separate
 //! files: the default-rate file at the given path, others at `<stem>.<rate>hz.csv`.
 
 use crate::error::{Error, Result};
+use crate::record::output::OutputFile;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub struct CsvWriter {
     path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    out: OutputFile,
     columns: Vec<usize>,
     row: Vec<f64>,
     filled: usize,
@@ -26,13 +29,7 @@ impl CsvWriter {
         names: &[String],
         columns: Vec<usize>,
     ) -> Result<Self> {
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
-            }
-        }
-        let f = std::fs::File::create(path).map_err(|e| Error::output(path, e))?;
-        let mut out = std::io::BufWriter::new(f);
+        let mut out = OutputFile::create(path)?;
         let io = |e: std::io::Error| Error::output(path, e);
         for l in provenance {
             writeln!(out, "# {l}").map_err(io)?;
@@ -42,7 +39,7 @@ impl CsvWriter {
             write!(out, ",{n}").map_err(io)?;
         }
         writeln!(out).map_err(io)?;
-        out.flush().map_err(io)?;
+        out.flush_records()?;
         let n = columns.len();
         Ok(CsvWriter {
             path: path.to_path_buf(),
@@ -72,14 +69,23 @@ impl CsvWriter {
             self.filled = 0;
             self.rows += 1;
             if self.rows % 1000 == 0 {
-                self.out.flush().map_err(io)?;
+                self.out.flush_records()?;
             }
         }
         Ok(())
     }
 
-    pub fn finish(mut self) -> Result<()> {
-        self.out.flush().map_err(|e| Error::output(&self.path, e))
+    /// Writes the last rows and renames the file to its name; after a
+    /// write error, keeps the complete rows written before it.
+    pub fn finish(self) -> Result<()> {
+        let mut out = self.out;
+        match out.flush_records() {
+            Ok(()) => out.commit().map(|_| ()),
+            Err(e) => {
+                out.commit_written()?;
+                Err(e)
+            }
+        }
     }
 }
 

@@ -6,19 +6,33 @@
 //! every sensor channel is a scalar series at `signals/<sensor>/<component>`;
 //! `provenance` is a text document (emvib version, file hashes, overrides,
 //! seed, dt). One timeline, `sim_time`. Samples are buffered per channel and
-//! written in chunks with a blocking flush, so an interrupted or failed run
-//! leaves a valid file holding everything up to the last chunk it reached.
+//! written in chunks, so an interrupted or failed run leaves a valid file
+//! holding everything up to the last chunk it reached.
+//!
+//! The stream goes to rerun's in-memory sink and is encoded here, on the
+//! calling thread, into an [`OutputFile`] (`<name>.partial`, locked, renamed
+//! when closed): a write error (full disk) is seen at once and stops the run
+//! instead of hanging in a background writer; the file then ends at the last
+//! complete message.
 
 use crate::error::{Error, Result};
 use crate::force::BodyState;
 use crate::model::Model;
 use crate::model::urdf::Shape;
+use crate::record::output::OutputFile;
 use crate::sensor::Channel;
+use rerun::external::re_log_encoding::{CrateVersion, EncodingOptions};
 use std::path::{Path, PathBuf};
+
+type Encoder = rerun::external::re_log_encoding::Encoder<OutputFile>;
 
 /// Writer of one `.rrd` file.
 pub struct RerunWriter {
     rec: rerun::RecordingStream,
+    storage: rerun::sink::MemorySinkStorage,
+    enc: Option<Encoder>,
+    /// A write failed: the file holds the complete messages before it.
+    failed: bool,
     path: PathBuf,
     entities: Vec<String>,
     pending: Vec<(Vec<f64>, Vec<f64>)>,
@@ -52,16 +66,18 @@ impl RerunWriter {
         provenance: &[String],
         channels: &[Channel],
     ) -> Result<Self> {
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
-            }
-        }
+        let file = OutputFile::create(path)?;
+        let enc = Encoder::new_eager(
+            CrateVersion::LOCAL,
+            EncodingOptions::PROTOBUF_COMPRESSED,
+            file,
+        )
+        .map_err(|e| err(path, e))?;
         let app =
             rerun::external::re_log_types::ApplicationId::try_new(format!("emvib_{}", model.name))
                 .map_err(|e| err(path, e))?;
-        let rec = rerun::RecordingStreamBuilder::new(app)
-            .save(path)
+        let (rec, storage) = rerun::RecordingStreamBuilder::new(app)
+            .memory()
             .map_err(|e| err(path, e))?;
         rec.log_static(
             "provenance",
@@ -72,6 +88,9 @@ impl RerunWriter {
             .map_err(|e| err(path, e))?;
         let w = RerunWriter {
             rec,
+            storage,
+            enc: Some(enc),
+            failed: false,
             path: path.to_path_buf(),
             entities: channels.iter().map(channel_entity).collect(),
             pending: vec![(Vec::new(), Vec::new()); channels.len()],
@@ -190,7 +209,31 @@ impl RerunWriter {
                 .map_err(|e| err(&self.path, e))?;
         }
         self.buffered = 0;
-        self.rec.flush_blocking().map_err(|e| err(&self.path, e))?;
+        self.write_out()
+    }
+
+    /// Encodes what the stream holds and writes it to the disk.
+    fn write_out(&mut self) -> Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        let msgs = self.storage.take();
+        let Some(enc) = self.enc.as_mut() else {
+            return Ok(());
+        };
+        let r = msgs
+            .iter()
+            .try_for_each(|m| enc.append(m).map(|_| ()))
+            .and_then(|_| enc.flush_blocking());
+        if let Err(e) = r {
+            self.failed = true;
+            return Err(match e {
+                rerun::external::re_log_encoding::EncodeError::Write(io) => {
+                    Error::output(&self.path, io)
+                }
+                other => err(&self.path, other),
+            });
+        }
         Ok(())
     }
 
@@ -216,9 +259,29 @@ impl RerunWriter {
         &self.rec
     }
 
-    /// Flushes everything and closes the file.
+    /// Flushes everything, writes the footer and renames the file to its
+    /// name. After a write error (reported when it happened) the complete
+    /// messages before it are kept under the final name, without a footer.
     pub fn finish(mut self) -> Result<()> {
-        self.flush()?;
-        Ok(())
+        let r = self.flush();
+        let Some(mut enc) = self.enc.take() else {
+            return r;
+        };
+        if r.is_ok() && !self.failed {
+            let done = enc.finish().and_then(|_| enc.flush_blocking());
+            if let Err(e) = done {
+                self.failed = true;
+                let file = enc.into_inner().map_err(|e| err(&self.path, e))?;
+                file.commit_written()?;
+                return Err(err(&self.path, e));
+            }
+        }
+        let file = enc.into_inner().map_err(|e| err(&self.path, e))?;
+        if self.failed {
+            file.commit_written()?;
+        } else {
+            file.commit()?;
+        }
+        r
     }
 }
