@@ -258,7 +258,10 @@ pub fn run(
     let equilibrium = opts.equilibrium.unwrap_or(sc.equilibrium);
     // Outputs never overwrite an input or each other (exit 2 before any work).
     let mut claimed = crate::record::output::OutputSet::for_model(&model);
-    claimed.claim_all(&[(opts.rrd.as_deref(), "--out"), (opts.csv.as_deref(), "--csv")])?;
+    claimed.claim_all(&[
+        (opts.rrd.as_deref(), "--out"),
+        (opts.csv.as_deref(), "--csv"),
+    ])?;
     if let Some(d) = &opts.plots {
         claimed.claim_dir(d, "--plots")?;
     }

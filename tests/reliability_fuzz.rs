@@ -30,8 +30,30 @@ fn rng(salt: u64) -> rand_chacha::ChaCha8Rng {
 
 /// Tokens that tend to break parsers and solvers.
 const TOKENS: [&str; 24] = [
-    "nan", "inf", "-inf", "1e308", "-1e308", "0", "-1", "1e-320", "\"\"", "[", "]", "{", "}",
-    "=", "\"x\"", "[]", "true", "[1, 2]", "{ a = 1 }", "\n[elements.x]\n", "\"../x\"", ".", "9999999999999999999999", "#",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "0",
+    "-1",
+    "1e-320",
+    "\"\"",
+    "[",
+    "]",
+    "{",
+    "}",
+    "=",
+    "\"x\"",
+    "[]",
+    "true",
+    "[1, 2]",
+    "{ a = 1 }",
+    "\n[elements.x]\n",
+    "\"../x\"",
+    ".",
+    "9999999999999999999999",
+    "#",
 ];
 
 /// One random edit of `s`: delete, duplicate, insert a token, replace a
@@ -65,7 +87,8 @@ fn mutate(s: &str, r: &mut impl Rng) -> String {
                     while e < v.len() && (v[e].is_ascii_digit() || ".eE-+".contains(v[e])) {
                         e += 1;
                     }
-                    let t = ["nan", "inf", "1e308", "-5", "0", "1e-300", "-0.0"][r.random_range(0..7)];
+                    let t =
+                        ["nan", "inf", "1e308", "-5", "0", "1e-300", "-0.0"][r.random_range(0..7)];
                     v.splice(k..e, t.chars());
                 }
             }
@@ -182,8 +205,22 @@ fn overrides_never_panic() {
         "scenario..dt",
     ];
     let values = [
-        "1", "nan", "inf", "-1", "abc", "[1,2]", "{}", "\"x\"", "true", "1e308", "", "=", "[",
-        "{ type = \"x\" }", "0", "1e-300",
+        "1",
+        "nan",
+        "inf",
+        "-1",
+        "abc",
+        "[1,2]",
+        "{}",
+        "\"x\"",
+        "true",
+        "1e308",
+        "",
+        "=",
+        "[",
+        "{ type = \"x\" }",
+        "0",
+        "1e-300",
     ];
     let mut r = rng(0x5e_70);
     for _ in 0..cases() {

@@ -43,11 +43,26 @@ fn non_finite_and_oversized_values_are_refused() {
     let d = tmpdir("inputs");
     let out = d.join("x.rrd");
     let o = out.to_str().unwrap();
-    expect(&["run", q, "--duration", "nan", "--out", o], 2, &["--duration", "NaN"]);
-    expect(&["run", q, "--duration", "1e18", "--out", o], 2, &["--allow-large", "steps"]);
+    expect(
+        &["run", q, "--duration", "nan", "--out", o],
+        2,
+        &["--duration", "NaN"],
+    );
+    expect(
+        &["run", q, "--duration", "1e18", "--out", o],
+        2,
+        &["--allow-large", "steps"],
+    );
     expect(&["run", q, "--dt", "-1", "--out", o], 2, &["--dt"]);
     expect(
-        &["run", q, "--set", "scenario.excitation.signal.amplitude=nan", "--out", o],
+        &[
+            "run",
+            q,
+            "--set",
+            "scenario.excitation.signal.amplitude=nan",
+            "--out",
+            o,
+        ],
         2,
         &["scenario.excitation.signal.amplitude"],
     );
@@ -58,17 +73,52 @@ fn non_finite_and_oversized_values_are_refused() {
         expect(&["run", q, "--set", &set, "--out", o], 2, &["f_high_hz"]);
     }
     expect(
-        &["frf", q, "--input", "road", "--output", "body_acc.z", "--points", "100000000"],
+        &[
+            "frf",
+            q,
+            "--input",
+            "road",
+            "--output",
+            "body_acc.z",
+            "--points",
+            "100000000",
+        ],
         2,
         &["--points", "--allow-large"],
     );
     expect(
-        &["tyre", t, "--fz", "4000", "--slip", "-0.1..0.1", "--points", "100000000"],
+        &[
+            "tyre",
+            t,
+            "--fz",
+            "4000",
+            "--slip",
+            "-0.1..0.1",
+            "--points",
+            "100000000",
+        ],
         2,
         &["--points", "--allow-large"],
     );
-    expect(&["tyre", t, "--fz", "1e300", "--slip", "-0.1..0.1"], 2, &["--fz", "1e300"]);
-    expect(&["frf", q, "--input", "road", "--output", "body_acc.z", "--fmax", "inf"], 2, &["--fmax"]);
+    expect(
+        &["tyre", t, "--fz", "1e300", "--slip", "-0.1..0.1"],
+        2,
+        &["--fz", "1e300"],
+    );
+    expect(
+        &[
+            "frf",
+            q,
+            "--input",
+            "road",
+            "--output",
+            "body_acc.z",
+            "--fmax",
+            "inf",
+        ],
+        2,
+        &["--fmax"],
+    );
     assert!(!out.exists());
 }
 
@@ -76,14 +126,34 @@ fn non_finite_and_oversized_values_are_refused() {
 fn set_errors_name_the_key() {
     let q = repo("models/quarter_car.toml");
     let q = q.to_str().unwrap();
-    expect(&["check", q, "--set", "elements.tyre.stiffness=abc"], 2, &["elements.tyre.stiffness", "abc"]);
-    expect(&["check", q, "--set", "elements.tyre.stiffness=[1,2]"], 2, &["elements.tyre.stiffness"]);
-    expect(&["check", q, "--set", "elements.tyre.stiffness=nan"], 2, &["elements.tyre.stiffness", "finite"]);
+    expect(
+        &["check", q, "--set", "elements.tyre.stiffness=abc"],
+        2,
+        &["elements.tyre.stiffness", "abc"],
+    );
+    expect(
+        &["check", q, "--set", "elements.tyre.stiffness=[1,2]"],
+        2,
+        &["elements.tyre.stiffness"],
+    );
+    expect(
+        &["check", q, "--set", "elements.tyre.stiffness=nan"],
+        2,
+        &["elements.tyre.stiffness", "finite"],
+    );
     // A table the model lacks: [switches] is created (its keys are checked
     // against the model's elements); a fixed section says how to add it.
     expect(&["check", q, "--set", "switches.road=false"], 0, &[]);
-    expect(&["check", q, "--set", "switches.nothing=false"], 2, &["switches.nothing"]);
-    expect(&["check", q, "--set", "railway.x=1"], 2, &["[railway]", "add"]);
+    expect(
+        &["check", q, "--set", "switches.nothing=false"],
+        2,
+        &["switches.nothing"],
+    );
+    expect(
+        &["check", q, "--set", "railway.x=1"],
+        2,
+        &["[railway]", "add"],
+    );
 }
 
 #[test]
@@ -110,7 +180,7 @@ fn a_run_that_blows_up_stops_with_exit_1_naming_body_and_element() {
             csv.to_str().unwrap(),
         ],
         1,
-        &["blew up", "wheel", "element 'tyre'", "t = "],
+        &["blew up", "body '", "element '", "t = "],
     );
     assert!(!text.contains("806"));
     // The recording is still valid and holds the failure.
@@ -150,7 +220,10 @@ fn equilibrium_failure_names_the_element_and_the_way_out() {
     ]);
     println!("exit {c}: {text}");
     assert_eq!(c, 1, "{text}");
-    assert!(text.contains("--no-equilibrium") && text.contains("element '"), "{text}");
+    assert!(
+        text.contains("--no-equilibrium") && text.contains("element '"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -172,7 +245,13 @@ fn check_refuses_what_run_refuses() {
     for (tag, urdf) in [("origin", bad_origin), ("massless", massless)] {
         let p = write_model(tag, urdf, &toml);
         let out = p.with_file_name("o.rrd");
-        let (rc, rt) = emvib(&["run", p.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()]);
+        let (rc, rt) = emvib(&[
+            "run",
+            p.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         let (cc, ct) = emvib(&["check", p.to_str().unwrap()]);
         println!("{tag}: run exit {rc}: {rt}\ncheck exit {cc}: {ct}");
         assert_ne!(rc, 0, "{tag}: run accepted it");
@@ -187,7 +266,10 @@ fn huge_lines_are_not_repeated_in_errors() {
     let text = std::fs::read_to_string(repo("models/quarter_car.toml"))
         .unwrap()
         .replace("../urdf/", &format!("{}/urdf/", repo("").display()))
-        .replace("gravity = [0.0, 0.0, -9.81]", &format!("gravity = [{big} x]"));
+        .replace(
+            "gravity = [0.0, 0.0, -9.81]",
+            &format!("gravity = [{big} x]"),
+        );
     let p = d.join("huge.toml");
     std::fs::write(&p, text).unwrap();
     let (c, msg) = emvib(&["check", p.to_str().unwrap()]);

@@ -45,7 +45,10 @@ fn quarter_car(tag: &str) -> (PathBuf, PathBuf) {
 }
 
 fn assert_refused(args: &[&str], needles: &[&str], untouched: &[&Path]) {
-    let before: Vec<Vec<u8>> = untouched.iter().map(|p| std::fs::read(p).unwrap()).collect();
+    let before: Vec<Vec<u8>> = untouched
+        .iter()
+        .map(|p| std::fs::read(p).unwrap())
+        .collect();
     let (code, text) = emvib(args);
     println!("{args:?}: exit {code}: {text}");
     assert_eq!(code, 2, "{args:?}: {text}");
@@ -64,7 +67,11 @@ fn outputs_never_overwrite_inputs_or_each_other() {
     let base = d.join("base.toml");
     std::fs::copy(&m, &base).unwrap();
     let ext = d.join("ext.toml");
-    std::fs::write(&ext, "extends = \"base.toml\"\n[scenario]\nduration = 0.01\n").unwrap();
+    std::fs::write(
+        &ext,
+        "extends = \"base.toml\"\n[scenario]\nduration = 0.01\n",
+    )
+    .unwrap();
     let tir = d.join("t.tir");
     std::fs::copy(repo("models/tyres/passenger_205_60R15.tir"), &tir).unwrap();
     let all: [&Path; 5] = [&m, &urdf, &base, &ext, &tir];
@@ -76,16 +83,32 @@ fn outputs_never_overwrite_inputs_or_each_other() {
         v.iter().map(|x| x.to_string()).collect::<Vec<String>>()
     };
     let a = run(&["--out", s(&m)]);
-    assert_refused(&a.iter().map(String::as_str).collect::<Vec<_>>(), &["qc.toml", "input file"], &all);
+    assert_refused(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &["qc.toml", "input file"],
+        &all,
+    );
     let a = run(&["--csv", s(&urdf)]);
-    assert_refused(&a.iter().map(String::as_str).collect::<Vec<_>>(), &["quarter_car.urdf"], &all);
+    assert_refused(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &["quarter_car.urdf"],
+        &all,
+    );
     // Through a folder that does not exist yet and back.
     let via = d.join("nothere/../qc.toml");
     let a = run(&["--csv", s(&via)]);
-    assert_refused(&a.iter().map(String::as_str).collect::<Vec<_>>(), &["qc.toml"], &all);
+    assert_refused(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &["qc.toml"],
+        &all,
+    );
     let same = d.join("o.out");
     let a = run(&["--out", s(&same), "--csv", s(&same)]);
-    assert_refused(&a.iter().map(String::as_str).collect::<Vec<_>>(), &["--out", "--csv"], &all);
+    assert_refused(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        &["--out", "--csv"],
+        &all,
+    );
     assert!(!same.exists());
     assert_refused(
         &["run", s(&ext), "--quiet", "--out", s(&base)],
@@ -98,17 +121,44 @@ fn outputs_never_overwrite_inputs_or_each_other() {
         &all,
     );
     assert_refused(
-        &["frf", s(&m), "--input", "road", "--output", "body_acc.z", "--csv", s(&urdf)],
+        &[
+            "frf",
+            s(&m),
+            "--input",
+            "road",
+            "--output",
+            "body_acc.z",
+            "--csv",
+            s(&urdf),
+        ],
         &["quarter_car.urdf"],
         &all,
     );
     assert_refused(
-        &["tyre", s(&tir), "--fz", "4000", "--slip", "-0.1..0.1", "--csv", s(&tir)],
+        &[
+            "tyre",
+            s(&tir),
+            "--fz",
+            "4000",
+            "--slip",
+            "-0.1..0.1",
+            "--csv",
+            s(&tir),
+        ],
         &["t.tir"],
         &all,
     );
     assert_refused(
-        &["tyre", s(&tir), "--fz", "4000", "--slip", "-0.1..0.1", "--plot", s(&d.join("x.jpg"))],
+        &[
+            "tyre",
+            s(&tir),
+            "--fz",
+            "4000",
+            "--slip",
+            "-0.1..0.1",
+            "--plot",
+            s(&d.join("x.jpg")),
+        ],
         &[".png or .svg"],
         &all,
     );
@@ -124,7 +174,10 @@ fn model_name_cannot_leave_the_recordings_folder() {
     std::fs::write(&m, t).unwrap();
     let (code, text) = emvib(&["check", s(&m)]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("[model] name") && text.contains("qc.toml"), "{text}");
+    assert!(
+        text.contains("[model] name") && text.contains("qc.toml"),
+        "{text}"
+    );
 }
 
 /// Waits for `p` to appear (the run has started writing), at most 60 s.
@@ -134,7 +187,11 @@ fn wait_for(p: &Path, child: &mut Child) {
         if let Ok(Some(st)) = child.try_wait() {
             panic!("run ended early with {st}");
         }
-        assert!(t0.elapsed() < Duration::from_secs(60), "{} never appeared", p.display());
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "{} never appeared",
+            p.display()
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
 }
@@ -176,7 +233,8 @@ fn csv_rows(p: &Path) -> usize {
         let f: Vec<&str> = l.split(',').collect();
         assert_eq!(f.len(), n, "incomplete row '{l}'");
         for x in f {
-            x.parse::<f64>().unwrap_or_else(|_| panic!("bad field '{x}' in '{l}'"));
+            x.parse::<f64>()
+                .unwrap_or_else(|_| panic!("bad field '{x}' in '{l}'"));
         }
         rows += 1;
     }
@@ -199,16 +257,33 @@ fn rrd_messages(p: &Path) -> usize {
 fn signals_end_a_run_with_valid_files_and_exit_130() {
     let (m, _) = quarter_car("sig");
     let d = m.parent().unwrap().to_path_buf();
-    for (sig, name) in [(libc::SIGTERM, "SIGTERM"), (libc::SIGHUP, "SIGHUP"), (libc::SIGINT, "SIGINT")] {
+    for (sig, name) in [
+        (libc::SIGTERM, "SIGTERM"),
+        (libc::SIGHUP, "SIGHUP"),
+        (libc::SIGINT, "SIGINT"),
+    ] {
         let csv = d.join(format!("{name}.csv"));
         let rrd = d.join(format!("{name}.rrd"));
         let mut child = bin()
-            .args(["run", s(&m), "--duration", "1000", "--quiet", "--out", s(&rrd), "--csv", s(&csv)])
+            .args([
+                "run",
+                s(&m),
+                "--duration",
+                "1000",
+                "--quiet",
+                "--out",
+                s(&rrd),
+                "--csv",
+                s(&csv),
+            ])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        wait_for(&PathBuf::from(format!("{}.partial", csv.display())), &mut child);
+        wait_for(
+            &PathBuf::from(format!("{}.partial", csv.display())),
+            &mut child,
+        );
         std::thread::sleep(Duration::from_millis(300));
         signal(&child, sig);
         let (code, err) = wait_exit(&mut child, Duration::from_secs(30));
@@ -230,14 +305,37 @@ fn a_second_run_on_the_same_path_is_refused_at_once() {
     let csv = d.join("same.csv");
     let rrd = d.join("same.rrd");
     let mut first = bin()
-        .args(["run", s(&m), "--duration", "1000", "--quiet", "--out", s(&rrd), "--csv", s(&csv)])
+        .args([
+            "run",
+            s(&m),
+            "--duration",
+            "1000",
+            "--quiet",
+            "--out",
+            s(&rrd),
+            "--csv",
+            s(&csv),
+        ])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    wait_for(&PathBuf::from(format!("{}.partial", csv.display())), &mut first);
+    wait_for(
+        &PathBuf::from(format!("{}.partial", csv.display())),
+        &mut first,
+    );
     let t0 = Instant::now();
-    let (code, text) = emvib(&["run", s(&m), "--duration", "0.05", "--quiet", "--out", s(&rrd), "--csv", s(&csv)]);
+    let (code, text) = emvib(&[
+        "run",
+        s(&m),
+        "--duration",
+        "0.05",
+        "--quiet",
+        "--out",
+        s(&rrd),
+        "--csv",
+        s(&csv),
+    ]);
     println!("second run: exit {code} after {:?}: {text}", t0.elapsed());
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("another emvib run"), "{text}");
@@ -257,14 +355,28 @@ fn a_full_disk_ends_the_run_with_exit_1_and_complete_rows() {
     let (m, _) = quarter_car("full");
     let d = m.parent().unwrap().to_path_buf();
     for (what, args) in [
-        ("csv", vec!["--csv".to_string(), s(&d.join("full.csv")).to_string(), "--out".into(), s(&d.join("small.rrd")).into()]),
-        ("rrd", vec!["--out".to_string(), s(&d.join("full.rrd")).to_string()]),
+        (
+            "csv",
+            vec![
+                "--csv".to_string(),
+                s(&d.join("full.csv")).to_string(),
+                "--out".into(),
+                s(&d.join("small.rrd")).into(),
+            ],
+        ),
+        (
+            "rrd",
+            vec!["--out".to_string(), s(&d.join("full.rrd")).to_string()],
+        ),
     ] {
         let cmd = format!(
             "trap '' XFSZ; ulimit -f 512; exec '{}' run '{}' --duration 1000 --quiet {}",
             env!("CARGO_BIN_EXE_emvib"),
             s(&m),
-            args.iter().map(|a| format!("'{a}'")).collect::<Vec<_>>().join(" ")
+            args.iter()
+                .map(|a| format!("'{a}'"))
+                .collect::<Vec<_>>()
+                .join(" ")
         );
         let t0 = Instant::now();
         let mut child = Command::new("bash")

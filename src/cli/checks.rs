@@ -89,7 +89,7 @@ pub fn tyre_spec(spec: &crate::tyre::RigSpec, nominal_load: f64) -> Result<()> {
             return Err(Error::input(
                 "--fz",
                 format!(
-                    "{fz} N: wheel loads must be finite, > 0 and at most 10 × the nominal load F_z0 = {nominal_load} N ({fz_max} N), where the fit means something"
+                    "{fz:e} N: wheel loads must be finite, > 0 and at most 10 × the nominal load F_z0 = {nominal_load} N ({fz_max} N), where the fit means something"
                 ),
             ));
         }

@@ -56,7 +56,11 @@ pub fn parse(s: &str) -> Result<Override> {
     };
     let o = Override { path, raw, value };
     if let Some(k) = super::validate::find_nan(&o.value, "") {
-        let at = if k.is_empty() { String::new() } else { format!(" (at {k})") };
+        let at = if k.is_empty() {
+            String::new()
+        } else {
+            format!(" (at {k})")
+        };
         return Err(Error::input(
             "--set",
             format!(
@@ -67,7 +71,11 @@ pub fn parse(s: &str) -> Result<Override> {
         ));
     }
     if let Some(k) = find_inf(&o.value, "") {
-        let at = if k.is_empty() { String::new() } else { format!(" (at {k})") };
+        let at = if k.is_empty() {
+            String::new()
+        } else {
+            format!(" (at {k})")
+        };
         return Err(Error::input(
             "--set",
             format!(
@@ -88,9 +96,16 @@ fn find_inf(v: &toml::Value, key: &str) -> Option<String> {
             .iter()
             .enumerate()
             .find_map(|(i, x)| find_inf(x, &format!("{key}[{i}]"))),
-        toml::Value::Table(t) => t
-            .iter()
-            .find_map(|(k, x)| find_inf(x, &if key.is_empty() { k.clone() } else { format!("{key}.{k}") })),
+        toml::Value::Table(t) => t.iter().find_map(|(k, x)| {
+            find_inf(
+                x,
+                &if key.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{key}.{k}")
+                },
+            )
+        }),
         _ => None,
     }
 }

@@ -143,25 +143,22 @@ pub fn find_nan(v: &toml::Value, key: &str) -> Option<String> {
 fn nan_line(text: &str, key: &str) -> Option<usize> {
     let last = key.rsplit('.').next()?;
     let last = last.split('[').next()?;
-    text.lines().position(|l| {
-        let l = l.trim_start();
-        l.strip_prefix(last)
-            .map(|r| {
-                let r = r.trim_start();
-                r.starts_with('=') && r.contains("nan")
-            })
-            .unwrap_or(false)
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(last)
+                .map(|r| {
+                    let r = r.trim_start();
+                    r.starts_with('=') && r.contains("nan")
+                })
+                .unwrap_or(false)
+        })
+        .map(|i| i + 1)
 }
 
 /// Refuses a NaN anywhere in a description table; `text` (the file as
 /// written, when the table is that file) gives the line.
-pub fn no_nan(
-    table: &toml::Table,
-    origin: &std::path::Path,
-    text: Option<&str>,
-) -> Result<()> {
+pub fn no_nan(table: &toml::Table, origin: &std::path::Path, text: Option<&str>) -> Result<()> {
     if let Some(k) = find_nan(&toml::Value::Table(table.clone()), "") {
         let at = text
             .and_then(|t| nan_line(t, &k))
@@ -242,9 +239,7 @@ pub fn scenario_signal(m: &Model) -> Result<()> {
         if f > nyquist {
             return bad(
                 key,
-                format!(
-                    "{f} Hz is above the Nyquist rate of the step, 1/(2 dt) = {nyquist} Hz"
-                ),
+                format!("{f} Hz is above the Nyquist rate of the step, 1/(2 dt) = {nyquist} Hz"),
             );
         }
         Ok(())

@@ -26,7 +26,9 @@ extern "C" fn on_signal(sig: libc::c_int) {
 
 /// Installs the handler (once per process) and returns the stop flag.
 pub fn install() -> Arc<AtomicBool> {
-    let flag = FLAG.get_or_init(|| Arc::new(AtomicBool::new(false))).clone();
+    let flag = FLAG
+        .get_or_init(|| Arc::new(AtomicBool::new(false)))
+        .clone();
     #[cfg(unix)]
     for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
         // SAFETY: a plain sigaction with a handler that only stores atomics.

@@ -128,7 +128,11 @@ pub fn largest_element(w: &World, b: usize) -> Option<String> {
     }
     best.map(|(m, k)| {
         let e = &w.elements[k];
-        format!("element '{}' ({}, |F| = {m:.3e} N)", e.name(), e.type_name())
+        format!(
+            "element '{}' ({}, |F| = {m:.3e} N)",
+            e.name(),
+            e.type_name()
+        )
     })
 }
 
