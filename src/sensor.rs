@@ -1,7 +1,18 @@
 //! Sensors: named scalar channels sampled from the world after every step,
-//! anti-alias filtered and decimated to each sensor's rate. The filters take
-//! the first sample (the start state) as their past, so a record that starts
-//! from rest has no start-up transient.
+//! anti-alias filtered and decimated to each sensor's rate, each with its
+//! unit (SI; `1` for dimensionless).
+//!
+//! **Time axis.** Every channel's outputs lie on the grid `t_k = k M dt`
+//! (`M` the channel's decimation factor) from `t = 0` to the last simulated
+//! instant, with the filter delay compensated: the decimator
+//! ([`crate::signal::decimate::Decimator`], linear-phase FIR of group delay
+//! `D` steps) is primed with the start state as its past, its output phase is
+//! aligned so that outputs fall on the grid, and at the end of a run (also a
+//! failed or interrupted one) [`SensorSet::flush`] feeds the last state `D`
+//! more times, as if the signal held its last value, so the final outputs up
+//! to the last instant are written. A one-sided signal (a contact force
+//! `≥ 0`) keeps its sign within the filter's documented ripple
+//! ([`crate::signal::decimate::Decimator::sign_ripple`]).
 //!
 //! Point and angular accelerations are the velocity change over the step
 //! divided by dt: exactly the acceleration the integrator applied over
@@ -214,11 +225,57 @@ pub enum RelComponents {
 #[derive(Clone, Debug)]
 pub struct Channel {
     pub name: String,
-    /// Sensor name (entity path prefix).
+    /// Sensor name.
     pub sensor: String,
+    /// Unit (SI; `1` for dimensionless).
     pub unit: &'static str,
     pub rate_hz: f64,
     pub decimation: usize,
+    /// The sensor measures body or joint motion (not an element output or an
+    /// input); used to lay out recordings ([`crate::record::layout`]).
+    pub motion: bool,
+}
+
+/// Unit of an element output from its name (trailing `_<index>` ignored),
+/// for elements that do not declare theirs
+/// ([`crate::force::ForceElement::output_units`]): forces `N`, moments
+/// `N·m`, displacements and eccentricities `m`, angles `rad`, currents `A`,
+/// frequencies `Hz`, slips and ratios `1`. `""` when the name is not known.
+pub fn unit_by_name(name: &str) -> &'static str {
+    let base = match name.rsplit_once('_') {
+        Some((b, i)) if !i.is_empty() && i.chars().all(|c| c.is_ascii_digit()) => b,
+        _ => name,
+    };
+    match base {
+        "fx" | "fy" | "fz" | "force" | "tension" | "normal" | "longitudinal" | "lateral"
+        | "flange" | "umf_stator_x" | "umf_stator_z" | "umf_rotor_x" | "umf_rotor_z" => "N",
+        "torque" | "torque_end" | "demand" | "tx" | "ty" | "tz" | "spin_moment"
+        | "torque_maxwell" | "pinion_torque" | "gear_torque" => "N·m",
+        "length" | "deflection" | "dx" | "dy" | "dz" | "ex" | "ey" | "ez" | "e_radial"
+        | "ez_dyn" | "road_z" | "rail_z" | "penetration" | "lateral_offset" | "rolling_radius"
+        | "carcass_u" | "ecc" | "transmission_error" => "m",
+        "tilt" | "twist" | "theta_m" | "mesh_phase" => "rad",
+        "omega" | "omega_m" | "twist_rate" => "rad/s",
+        "vx" | "wheel_speed" | "speed" => "m/s",
+        "i_a" | "i_b" | "i_c" | "i_d" | "i_q" | "i_q_ref" => "A",
+        "f_s" | "f_c" | "mesh_frequency" => "Hz",
+        "speed_rpm" => "rpm",
+        "speed_kmh" => "km/h",
+        "flux_s" | "flux_r" => "Wb",
+        "power" => "W",
+        "stiffness" => "N/m",
+        "kappa" | "slip" | "creep_x" | "creep_y" | "saturation" | "eps" | "efficiency" => "1",
+        "creep_spin" => "1/m",
+        _ => "",
+    }
+}
+
+fn joint_units(kind: crate::model::urdf::JointKind) -> (&'static str, &'static str) {
+    use crate::model::urdf::JointKind as J;
+    match kind {
+        J::Prismatic | J::Planar => ("m", "m/s"),
+        _ => ("rad", "rad/s"),
+    }
 }
 
 /// All sensors of a model.
@@ -231,6 +288,13 @@ pub struct SensorSet {
     dt: f64,
     /// Decimators hold the first sample as their past (set on the first `sample`).
     primed: bool,
+    /// Raw samples pushed through the decimators (index of the next one).
+    pushed: u64,
+    /// Group delay of each channel's decimator [steps].
+    delay_steps: Vec<u64>,
+    flushed: bool,
+    /// Outputs on the grid k·M·dt from t = 0 ([`Self::align_output_grid`]).
+    aligned: bool,
 }
 
 fn comp_names(c: Components) -> Vec<&'static str> {
@@ -279,7 +343,8 @@ impl SensorSet {
             }
             let (kind, names, unit) = resolve_sensor(w, s, &what)?;
             let nc = names.len();
-            for n in names {
+            let motion = !matches!(kind, Kind::Element { .. } | Kind::Input { .. });
+            for (i, n) in names.into_iter().enumerate() {
                 let full = if n.is_empty() {
                     name.clone()
                 } else {
@@ -288,9 +353,10 @@ impl SensorSet {
                 channels.push(Channel {
                     name: full,
                     sensor: name.clone(),
-                    unit,
+                    unit: unit.get(i).or(unit.first()).copied().unwrap_or(""),
                     rate_hz: rate,
                     decimation: factor,
+                    motion,
                 });
             }
             sensors.push(Sensor {
@@ -306,6 +372,10 @@ impl SensorSet {
             })
             .collect::<Result<Vec<_>>>()?;
         let n = channels.len();
+        let delay_steps = decimators
+            .iter()
+            .map(|d| d.group_delay_samples() as u64)
+            .collect();
         Ok(SensorSet {
             sensors,
             channels,
@@ -314,6 +384,10 @@ impl SensorSet {
             scratch: Vec::new(),
             dt: w.dt,
             primed: false,
+            pushed: 0,
+            delay_steps,
+            flushed: false,
+            aligned: false,
         })
     }
 
@@ -330,18 +404,33 @@ impl SensorSet {
         }
         if !self.primed {
             // The record starts from this state: the anti-alias filters take it
-            // as their past instead of zeros, so no start-up transient.
+            // as their past instead of zeros, so no start-up transient, and
+            // their output phase puts the outputs on the grid k·M·dt.
             for (d, &x) in self.decimators.iter_mut().zip(&self.raw) {
-                d.prime(x);
+                if self.aligned {
+                    d.prime_aligned(x);
+                } else {
+                    d.prime(x);
+                }
             }
             self.primed = true;
         }
         &self.raw
     }
 
+    /// Puts the outputs on the recording time axis (see the module doc):
+    /// call before the first [`Self::sample`], then push every sample,
+    /// the start state included, with [`Self::decimate_at`] and end with
+    /// [`Self::flush`].
+    pub fn align_output_grid(&mut self) {
+        self.aligned = true;
+    }
+
     /// Pushes the last raw sample through the decimators; calls `emit(channel, value)`
-    /// for every channel that produced an output this step.
+    /// for every channel that produced an output this step (the output of
+    /// the push at time `t` estimates the input at `t − delay(c)`).
     pub fn decimate(&mut self, mut emit: impl FnMut(usize, f64)) {
+        self.pushed += 1;
         for (c, d) in self.decimators.iter_mut().enumerate() {
             if let Some(v) = d.push(self.raw[c]) {
                 emit(c, v);
@@ -349,9 +438,60 @@ impl SensorSet {
         }
     }
 
-    /// Group delay of a channel's decimator [s] (subtract from its output times).
+    /// Pushes the last raw sample (the first call: the start state at
+    /// t = 0, then one per step) through the decimators; calls
+    /// `emit(channel, t, value)` for every channel with an output at `t`
+    /// (delay compensated, on the channel's grid from t = 0 on, with
+    /// [`Self::align_output_grid`]).
+    pub fn decimate_at(&mut self, mut emit: impl FnMut(usize, f64, f64)) {
+        let j = self.pushed;
+        self.pushed += 1;
+        for (c, d) in self.decimators.iter_mut().enumerate() {
+            if let Some(v) = d.push(self.raw[c]) {
+                let del = self.delay_steps[c];
+                if j >= del {
+                    emit(c, (j - del) as f64 * self.dt, v);
+                }
+            }
+        }
+    }
+
+    /// End of the record: feeds every decimator its last input `D` more
+    /// times (the signal held at its last value), so each channel's outputs
+    /// reach the last simulated instant. Call once, after the last
+    /// [`Self::decimate`]; later calls do nothing.
+    pub fn flush(&mut self, mut emit: impl FnMut(usize, f64, f64)) {
+        if self.flushed || self.pushed == 0 {
+            return;
+        }
+        self.flushed = true;
+        let last = self.pushed - 1;
+        let longest = self.delay_steps.iter().copied().max().unwrap_or(0);
+        // Instant by instant, channels in index order (as `decimate` emits).
+        for j in self.pushed..self.pushed + longest {
+            for (c, d) in self.decimators.iter_mut().enumerate() {
+                let del = self.delay_steps[c];
+                if j >= self.pushed + del {
+                    continue;
+                }
+                if let Some(v) = d.push(self.raw[c]) {
+                    if j >= del && j - del <= last {
+                        emit(c, (j - del) as f64 * self.dt, v);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Group delay of a channel's decimator [s] (compensated in the output times).
     pub fn delay(&self, c: usize) -> f64 {
         self.decimators[c].group_delay_s(self.dt)
+    }
+
+    /// Worst sign ripple of a channel's filter (see
+    /// [`crate::signal::decimate::Decimator::sign_ripple`]).
+    pub fn sign_ripple(&self, c: usize) -> f64 {
+        self.decimators[c].sign_ripple()
     }
     /// Pure evaluation of all channels at the world's current state with
     /// generalized accelerations `qdd` (for linearization): acceleration
@@ -536,10 +676,10 @@ fn resolve_sensor(
     w: &World,
     s: &SensorDesc,
     what: &str,
-) -> Result<(Kind, Vec<String>, &'static str)> {
+) -> Result<(Kind, Vec<String>, Vec<&'static str>)> {
     let m = &w.model;
     let link = |l: &str| m.resolve_link(l, what);
-    let r: (Kind, Vec<String>, &'static str) = match s {
+    let r: (Kind, Vec<String>, Vec<&'static str>) = match s {
         SensorDesc::PointPosition {
             link: l,
             point,
@@ -555,7 +695,7 @@ fn resolve_sensor(
                 axes: *axes,
                 comps: *components,
             };
-            (k, comp_strings(*components), "m")
+            (k, comp_strings(*components), vec!["m"])
         }
         SensorDesc::PointVelocity {
             link: l,
@@ -572,7 +712,7 @@ fn resolve_sensor(
                 axes: *axes,
                 comps: *components,
             };
-            (k, comp_strings(*components), "m/s")
+            (k, comp_strings(*components), vec!["m/s"])
         }
         SensorDesc::PointAcceleration {
             link: l,
@@ -590,7 +730,7 @@ fn resolve_sensor(
                 comps: *components,
                 prev: None,
             };
-            (k, comp_strings(*components), "m/s²")
+            (k, comp_strings(*components), vec!["m/s²"])
         }
         SensorDesc::AngularVelocity {
             link: l,
@@ -605,7 +745,7 @@ fn resolve_sensor(
                 axes: *axes,
                 comps: *components,
             };
-            (k, comp_strings(*components), "rad/s")
+            (k, comp_strings(*components), vec!["rad/s"])
         }
         SensorDesc::AngularAcceleration {
             link: l,
@@ -621,7 +761,7 @@ fn resolve_sensor(
                 comps: *components,
                 prev: None,
             };
-            (k, comp_strings(*components), "rad/s²")
+            (k, comp_strings(*components), vec!["rad/s²"])
         }
         SensorDesc::Orientation {
             link: l,
@@ -639,19 +779,17 @@ fn resolve_sensor(
                 .iter()
                 .map(|&i| ["roll", "pitch", "yaw"][i].to_string())
                 .collect();
-            (k, n, "rad")
+            (k, n, vec!["rad"])
         }
         SensorDesc::JointPosition { joint, .. } => {
             let j = m.resolve_joint(joint, what)?;
-            (Kind::JointPos { joint: j }, vec![String::new()], "m|rad")
+            let u = joint_units(m.joints[j].kind).0;
+            (Kind::JointPos { joint: j }, vec![String::new()], vec![u])
         }
         SensorDesc::JointVelocity { joint, .. } => {
             let j = m.resolve_joint(joint, what)?;
-            (
-                Kind::JointVel { joint: j },
-                vec![String::new()],
-                "m/s|rad/s",
-            )
+            let u = joint_units(m.joints[j].kind).1;
+            (Kind::JointVel { joint: j }, vec![String::new()], vec![u])
         }
         SensorDesc::RelativeDisplacement {
             link1,
@@ -672,7 +810,13 @@ fn resolve_sensor(
                 .ok_or_else(|| {
                     Error::input(&m.path, format!("{what}: no input '{input}' in [inputs]"))
                 })?;
-            (Kind::Input { input: k }, vec![String::new()], "")
+            let u = match w.inputs[k].kind {
+                crate::world::InputKind::Force { .. } => "N",
+                crate::world::InputKind::Road { .. }
+                | crate::world::InputKind::Prescribed { .. } => "m",
+                crate::world::InputKind::Signal => unit_by_name(input),
+            };
+            (Kind::Input { input: k }, vec![String::new()], vec![u])
         }
     };
     Ok(r)
@@ -685,7 +829,7 @@ fn relative_sensor(
     (link1, point1): (&str, [f64; 3]),
     (link2, point2): (&str, [f64; 3]),
     components: RelComponents,
-) -> Result<(Kind, Vec<String>, &'static str)> {
+) -> Result<(Kind, Vec<String>, Vec<&'static str>)> {
     let m = &w.model;
     let l1 = m.resolve_link(link1, what)?;
     let l2 = m.resolve_link(link2, what)?;
@@ -707,7 +851,7 @@ fn relative_sensor(
             comps: components,
         },
         n,
-        "m",
+        vec!["m"],
     ))
 }
 
@@ -717,7 +861,7 @@ fn element_sensor(
     what: &str,
     element: &str,
     outputs: Option<&[String]>,
-) -> Result<(Kind, Vec<String>, &'static str)> {
+) -> Result<(Kind, Vec<String>, Vec<&'static str>)> {
     let m = &w.model;
     let e = w
         .elements
@@ -738,7 +882,9 @@ fn element_sensor(
         None => avail.clone(),
         Some(list) => list.to_vec(),
     };
+    let declared = w.elements[e].output_units();
     let mut idx = Vec::new();
+    let mut units = Vec::new();
     for c in &chosen {
         let k = avail.iter().position(|a| a == c).ok_or_else(|| {
             Error::input(
@@ -750,8 +896,9 @@ fn element_sensor(
             )
         })?;
         idx.push(k);
+        units.push(declared.get(k).copied().unwrap_or_else(|| unit_by_name(c)));
     }
-    Ok((Kind::Element { element: e, idx }, chosen, ""))
+    Ok((Kind::Element { element: e, idx }, chosen, units))
 }
 
 /// Channel suffixes of vector components (`x`, `y`, `z`).

@@ -1,6 +1,6 @@
 //! A written `.rrd` re-opens with rerun's own decoder and holds every sensor's
-//! samples; CSV carries the same channels and the provenance; an interrupted
-//! run leaves a valid recording.
+//! samples (t = 0 to the end); CSV carries the same channels and its sidecar
+//! the provenance; an interrupted run leaves a valid recording.
 
 mod common;
 use common::*;
@@ -11,15 +11,60 @@ use std::collections::HashMap;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-/// Rows per entity path in an .rrd file.
+/// Rows per entity path in an .rrd file (recording store only).
 fn rows_per_entity(path: &std::path::Path) -> HashMap<String, usize> {
     let f = std::io::BufReader::new(std::fs::File::open(path).unwrap());
     let mut out = HashMap::new();
     for msg in DecoderApp::decode_eager(f).unwrap() {
-        if let LogMsg::ArrowMsg(_, a) = msg.unwrap() {
+        if let LogMsg::ArrowMsg(id, a) = msg.unwrap() {
+            if id.kind() != rerun::StoreKind::Recording {
+                continue;
+            }
             let c = Chunk::from_arrow_msg(&a).unwrap();
             *out.entry(c.entity_path().to_string()).or_insert(0) += c.num_rows();
         }
+    }
+    out
+}
+
+/// Samples per channel: the rows of the channel's entity (from `meta/channels`).
+fn samples_per_channel(path: &std::path::Path) -> HashMap<String, usize> {
+    let f = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut meta = None;
+    let id = rerun::TextDocument::descriptor_text().component;
+    for msg in DecoderApp::decode_eager(f).unwrap() {
+        if let LogMsg::ArrowMsg(_, a) = msg.unwrap() {
+            let c = Chunk::from_arrow_msg(&a).unwrap();
+            if c.entity_path().to_string() == "/meta/channels" {
+                let t: Vec<String> = c
+                    .iter_slices::<String>(id)
+                    .next()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.to_string())
+                    .collect();
+                meta = Some(serde_json::from_str::<serde_json::Value>(&t.join("")).unwrap());
+            }
+        }
+    }
+    // Rows of the time-stamped (not static) chunks of each entity.
+    let f = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut rows: HashMap<String, usize> = HashMap::new();
+    for msg in DecoderApp::decode_eager(f).unwrap() {
+        if let LogMsg::ArrowMsg(_, a) = msg.unwrap() {
+            let c = Chunk::from_arrow_msg(&a).unwrap();
+            if !c.is_static() {
+                *rows.entry(c.entity_path().to_string()).or_insert(0) += c.num_rows();
+            }
+        }
+    }
+    let mut out = HashMap::new();
+    for ch in meta.unwrap().as_array().unwrap() {
+        let e = format!("/{}", ch["entity"].as_str().unwrap());
+        out.insert(
+            ch["name"].as_str().unwrap().to_string(),
+            rows.get(&e).copied().unwrap_or(0),
+        );
     }
     out
 }
@@ -44,31 +89,36 @@ fn rrd_reopens_with_every_sensor_sample() {
     let s = emvib::sim::run(model.clone(), &opts, None).unwrap();
     assert!(s.failure.is_none());
     let rows = rows_per_entity(&rrd);
+    let per_channel = samples_per_channel(&rrd);
     let channels = [
-        "body_acc/z",
-        "wheel_acc/z",
+        "body_acc.z",
+        "wheel_acc.z",
         "body_z",
         "travel",
-        "tyre/fz",
+        "tyre.fz",
         "road_z",
     ];
     for c in channels {
-        let n = rows.get(&format!("/signals/{c}")).copied().unwrap_or(0);
-        println!("/signals/{c}: {n} samples");
-        assert_eq!(n, 500, "channel {c}");
+        let n = per_channel.get(c).copied().unwrap_or(0);
+        println!("{c}: {n} samples");
+        // t = 0, 1 ms, …, 500 ms.
+        assert_eq!(n, 501, "channel {c}");
     }
     assert!(rows.contains_key("/provenance"));
     assert!(rows.keys().any(|k| k.starts_with("/vehicle/body")));
-    // CSV: provenance lines, header, 500 rows.
+    // CSV: one header, 501 rows; provenance in the sidecar.
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("# emvib "));
-    assert!(text.contains("sha256") && text.contains("# seed 1") && text.contains("# dt 0.0001"));
-    let header = text.lines().find(|l| !l.starts_with('#')).unwrap();
+    let header = text.lines().next().unwrap();
     assert_eq!(
         header,
-        "time_s,body_acc.z,wheel_acc.z,body_z,travel,tyre.fz,road_z"
+        "time_s,body_acc.z [m/s²],wheel_acc.z [m/s²],body_z [m],travel [m],tyre.fz [N],road_z [m]"
     );
-    assert_eq!(text.lines().filter(|l| !l.starts_with('#')).count(), 501);
+    assert_eq!(text.lines().count(), 502);
+    let meta = std::fs::read_to_string(d.join("qc.meta.json")).unwrap();
+    assert!(meta.contains("\"emvib ") && meta.contains("sha256"));
+    let meta: serde_json::Value = serde_json::from_str(&meta).unwrap();
+    assert_eq!(meta["seed"], 1);
+    assert_eq!(meta["dt_s"], 1e-4);
 }
 
 #[test]
@@ -95,8 +145,10 @@ fn interrupted_run_leaves_a_valid_recording() {
     let s = emvib::sim::run(model, &opts, Some(stop)).unwrap();
     h.join().unwrap();
     assert!(s.interrupted);
-    let rows = rows_per_entity(&rrd);
-    let n = rows.get("/signals/body_acc/z").copied().unwrap_or(0);
+    let n = samples_per_channel(&rrd)
+        .get("body_acc.z")
+        .copied()
+        .unwrap_or(0);
     println!(
         "interrupted after {} steps; {n} samples in the file",
         s.steps
@@ -104,8 +156,8 @@ fn interrupted_run_leaves_a_valid_recording() {
     assert!(n > 0 && (n as u64) < 1_000_000);
     assert_eq!(
         n as u64,
-        s.steps / 10,
-        "every decimated sample up to the stop is in the file"
+        s.steps / 10 + 1,
+        "every decimated sample from t = 0 up to the stop is in the file"
     );
 }
 

@@ -15,7 +15,10 @@
 //!   fraction `overlap`) in dB re 1 (channel unit)²/Hz with its order lines
 //!   ([`crate::record::plot::SpectrogramPlot`]).
 //!
-//! Files: `DIR/spectrum_NAME.png`, `DIR/stft_NAME.png`; recording entities
+//! Files: `DIR/spectrum_NAME.png`, `DIR/stft_NAME.png` and the numbers
+//! behind them, `DIR/spectrum_NAME.csv` (`channel,freq_hz,psd [unit²/Hz]`,
+//! one row per channel and bin) and `DIR/stft_NAME.csv`
+//! (`time_s,freq_hz,psd [unit²/Hz]`, one row per cell); recording entities
 //! `analysis/spectrum/NAME`, `analysis/stft/NAME` (static images).
 
 use crate::error::{Error, Result};
@@ -114,7 +117,6 @@ pub struct Collector {
     rates: Vec<f64>,
     units: Vec<&'static str>,
     data: Vec<(Vec<f64>, Vec<f64>)>,
-    origin: PathBuf,
 }
 
 fn bad(origin: &Path, msg: String) -> Error {
@@ -201,7 +203,6 @@ impl Collector {
             rates,
             units,
             data: vec![(Vec::new(), Vec::new()); n],
-            origin: origin.to_path_buf(),
         })
     }
 
@@ -239,43 +240,45 @@ impl Collector {
     /// images into `rec` (if given). Returns the files written and one
     /// message per analysis that had to be skipped (record too short for
     /// its segment, …); only writing can fail.
-    pub fn finish(
-        &self,
-        dir: Option<&Path>,
-        rec: Option<&rerun::RecordingStream>,
-    ) -> Result<(Vec<PathBuf>, Vec<String>)> {
+    pub fn finish(&self, dir: Option<&Path>) -> Result<Finished> {
         let mut files = Vec::new();
         let mut skipped = Vec::new();
+        let mut images = Vec::new();
         if let Some(d) = dir {
             std::fs::create_dir_all(d).map_err(|e| Error::output(d, e))?;
         }
         let traces = match self.traces() {
             Ok(t) => t,
-            Err(e) => return Ok((files, vec![e.to_string()])),
+            Err(e) => {
+                return Ok(Finished {
+                    files,
+                    skipped: vec![e.to_string()],
+                    images,
+                });
+            }
         };
         let fail = |what: String, e: &dyn std::fmt::Display| format!("{what}: {e}");
         let emit = |files: &mut Vec<PathBuf>,
+                    images: &mut Vec<(String, crate::record::plot::Image)>,
                     img: crate::record::plot::Image,
                     file: String,
+                    data: String,
                     entity: String|
          -> Result<()> {
             if let Some(d) = dir {
-                let p = d.join(file);
+                let p = d.join(&file);
                 img.write_png(&p).map_err(|e| Error::output(&p, e))?;
                 files.push(p);
+                let p = d.join(file.replace(".png", ".csv"));
+                std::fs::write(&p, data).map_err(|e| Error::output(&p, e))?;
+                files.push(p);
             }
-            if let Some(r) = rec {
-                r.log_static(
-                    entity.as_str(),
-                    &rerun::Image::from_rgb24(img.rgb.clone(), [img.width, img.height]),
-                )
-                .map_err(|e| Error::output(&self.origin, format!("rerun: {e}")))?;
-            }
+            images.push((entity, img));
             Ok(())
         };
         for (name, s) in &self.desc.spectra {
             let what = format!("analysis.spectra.{name}");
-            let img = (|| -> std::result::Result<crate::record::plot::Image, String> {
+            let img = (|| -> std::result::Result<(crate::record::plot::Image, String), String> {
                 let mut units: Vec<String> = Vec::new();
                 for c in &s.channels {
                     let u = squared_unit(self.unit(c));
@@ -283,6 +286,7 @@ impl Collector {
                         units.push(u);
                     }
                 }
+                let mut data = format!("channel,freq_hz,psd [{}/Hz]\n", units.join(" | "));
                 let mut plot = LinePlot::new(
                     format!("{name}: Welch PSD"),
                     "Frequency [Hz]",
@@ -317,6 +321,9 @@ impl Collector {
                         hi = hi.max(p.density[i]);
                     }
                     t_range = (t_range.0.min(ts[k0]), t_range.1.max(ts[ts.len() - 1]));
+                    for (f, d) in p.freqs_hz.iter().zip(&p.density) {
+                        data.push_str(&format!("{c},{f:.6},{d:.6e}\n"));
+                    }
                     plot.push(Series::new(
                         c.clone(),
                         keep.iter().map(|&i| p.freqs_hz[i]).collect(),
@@ -347,13 +354,15 @@ impl Collector {
                     }
                     plot = plot.x_range(0.0, f_top);
                 }
-                plot.render().map_err(|e| fail(what.clone(), &e))
+                Ok((plot.render().map_err(|e| fail(what.clone(), &e))?, data))
             })();
             match img {
-                Ok(img) => emit(
+                Ok((img, data)) => emit(
                     &mut files,
+                    &mut images,
                     img,
                     format!("spectrum_{name}.png"),
+                    data,
                     format!("analysis/spectrum/{name}"),
                 )?,
                 Err(m) => skipped.push(m),
@@ -361,7 +370,7 @@ impl Collector {
         }
         for (name, s) in &self.desc.spectrograms {
             let what = format!("analysis.spectrograms.{name}");
-            let img = (|| -> std::result::Result<crate::record::plot::Image, String> {
+            let img = (|| -> std::result::Result<(crate::record::plot::Image, String), String> {
                 let (ts, xs, fs) = self.series(&s.channel);
                 let seg = (s.segment_s * fs).round() as usize;
                 let ov = ((s.overlap.unwrap_or(0.75) * seg as f64).round() as usize).min(seg - 1);
@@ -383,6 +392,10 @@ impl Collector {
                     Some(f) => sp.crop_freq(f),
                     None => sp,
                 };
+                let data = crate::record::plot::spectrogram_csv(
+                    &sp,
+                    &format!("psd [{}/Hz]", squared_unit(self.unit(&s.channel))),
+                );
                 let mut plot = SpectrogramPlot::from_spectrogram_in(
                     format!("{name}: {} STFT", s.channel),
                     &sp,
@@ -401,18 +414,94 @@ impl Collector {
                         harmonic_line(&sp.times_s, &traces[&l.trace], l.order),
                     );
                 }
-                plot.render().map_err(|e| fail(what.clone(), &e))
+                Ok((plot.render().map_err(|e| fail(what.clone(), &e))?, data))
             })();
             match img {
-                Ok(img) => emit(
+                Ok((img, data)) => emit(
                     &mut files,
+                    &mut images,
                     img,
                     format!("stft_{name}.png"),
+                    data,
                     format!("analysis/stft/{name}"),
                 )?,
                 Err(m) => skipped.push(m),
             }
         }
-        Ok((files, skipped))
+        Ok(Finished {
+            files,
+            skipped,
+            images,
+        })
+    }
+}
+
+/// What [`Collector::finish`] produced.
+pub struct Finished {
+    /// Files written (PNG and CSV).
+    pub files: Vec<PathBuf>,
+    /// One message per analysis that had to be skipped.
+    pub skipped: Vec<String>,
+    /// (recording entity, image) of every analysis.
+    pub images: Vec<(String, crate::record::plot::Image)>,
+}
+
+/// `[analysis]` as a run's sink: collects during the run, computes at the
+/// end of a complete run (not after a failure or an interruption), writes
+/// into the plots folder and publishes the images for the recording.
+pub struct AnalysisSink {
+    c: Collector,
+    dir: Option<PathBuf>,
+    quiet: bool,
+}
+
+impl AnalysisSink {
+    pub fn new(
+        desc: &AnalysisDesc,
+        channels: &[Channel],
+        origin: &Path,
+        dir: Option<PathBuf>,
+        quiet: bool,
+    ) -> Result<Self> {
+        Ok(AnalysisSink {
+            c: Collector::new(desc, channels, origin)?,
+            dir,
+            quiet,
+        })
+    }
+}
+
+impl crate::record::sink::Sink for AnalysisSink {
+    fn name(&self) -> &'static str {
+        "analysis"
+    }
+
+    fn sample(&mut self, c: usize, t: f64, v: f64) -> Result<()> {
+        self.c.push(c, t, v);
+        Ok(())
+    }
+
+    fn finish(
+        &mut self,
+        end: &crate::record::sink::RunEnd,
+        artifacts: &mut Vec<crate::record::sink::Artifact>,
+    ) -> Result<Vec<PathBuf>> {
+        if end.failure.is_some() || end.interrupted {
+            return Ok(Vec::new());
+        }
+        let f = self.c.finish(self.dir.as_deref())?;
+        for m in f.skipped {
+            if !self.quiet {
+                eprintln!("warning: analysis skipped: {m}");
+            }
+            artifacts.push(crate::record::sink::Artifact::Text {
+                entity: "analysis/skipped".into(),
+                text: m,
+            });
+        }
+        for (entity, image) in f.images {
+            artifacts.push(crate::record::sink::Artifact::Image { entity, image });
+        }
+        Ok(f.files)
     }
 }

@@ -6,6 +6,12 @@ use std::sync::Arc;
 
 /// Load and validate a model; print its structure.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  emvib check models/quarter_car.toml
+  emvib check models/metro_car.toml --set switches.traction=false
+
+Prints bodies, joints, loop closures, DOF, mass, force elements with their
+output channels and units, sensor channels (rate, unit), inputs and the scenario.")]
 pub struct CheckCmd {
     #[command(flatten)]
     pub m: ModelArgs,
@@ -107,16 +113,71 @@ pub fn check(model: &Model) -> Result<()> {
             bodies.join(" ↔ "),
             if *on { "" } else { "  [switched off]" }
         );
+        let names = e.outputs();
+        if !names.is_empty() {
+            let units = e.output_units();
+            let list: Vec<String> = names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| {
+                    let u = units
+                        .get(k)
+                        .copied()
+                        .unwrap_or_else(|| crate::sensor::unit_by_name(n));
+                    format!("{n} [{}]", if u.is_empty() { "?" } else { u })
+                })
+                .collect();
+            println!("      outputs: {}", list.join(", "));
+        }
     }
     let sensors = crate::sensor::SensorSet::new(&w)?;
     println!("sensor channels ({}):", sensors.channels.len());
     for c in &sensors.channels {
-        println!("  {:<32} {:>8} Hz  {}", c.name, c.rate_hz, c.unit);
+        println!(
+            "  {:<32} {:>8} Hz  [{}]",
+            c.name,
+            c.rate_hz,
+            if c.unit.is_empty() { "?" } else { c.unit }
+        );
     }
     if !w.inputs.is_empty() {
         println!("inputs:");
         for i in &w.inputs {
-            println!("  {:<24} {:?}", i.name, i.kind);
+            let what = match &i.kind {
+                crate::world::InputKind::Force { element } => {
+                    format!(
+                        "force or torque [N or N m] of element '{}'",
+                        w.elements[*element].name()
+                    )
+                }
+                crate::world::InputKind::Road { slot } => {
+                    let under: Vec<&str> = w
+                        .elements
+                        .iter()
+                        .filter(|e| e.excitation_slot() == Some(*slot))
+                        .map(|e| e.name())
+                        .collect();
+                    format!("road height [m] under {}", under.join(", "))
+                }
+                crate::world::InputKind::Prescribed {
+                    body,
+                    direction,
+                    free,
+                } => format!(
+                    "prescribed motion [m] of body '{}' along ({:.3}, {:.3}, {:.3}){}",
+                    model.bodies[*body].name,
+                    direction.x,
+                    direction.y,
+                    direction.z,
+                    if *free {
+                        ", other DOF free"
+                    } else {
+                        ", other DOF held"
+                    }
+                ),
+                crate::world::InputKind::Signal => "signal read by elements".to_string(),
+            };
+            println!("  {:<24} {what}", i.name);
         }
     }
     if let Some(d) = &model.desc.driver {

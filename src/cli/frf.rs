@@ -183,6 +183,12 @@ fn summary(res: &Frf) {
 
 /// Frequency response / transmissibility from one input to sensor outputs.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg
+  emvib frf models/quarter_car.toml --input road --output body_acc.z,travel --fmin 0.5 --fmax 50 --points 200 --csv recordings/qc_frf.csv
+  emvib frf models/quarter_car.toml --input road --output body_acc.z --verify
+
+Magnitudes in dB (20 lg of output unit per input unit), phase in degrees.")]
 pub struct FrfCmd {
     #[command(flatten)]
     pub m: ModelArgs,
@@ -192,14 +198,19 @@ pub struct FrfCmd {
     /// Output channels, comma separated.
     #[arg(long, value_delimiter = ',', required = true)]
     pub output: Vec<String>,
-    #[arg(long, default_value_t = 0.1)]
+    /// Lowest frequency of the log grid [Hz].
+    #[arg(long, default_value_t = 0.1, value_name = "HZ")]
     pub fmin: f64,
-    #[arg(long, default_value_t = 100.0)]
+    /// Highest frequency of the log grid [Hz].
+    #[arg(long, default_value_t = 100.0, value_name = "HZ")]
     pub fmax: f64,
+    /// Number of frequencies of the log grid.
     #[arg(long, default_value_t = 400)]
     pub points: usize,
-    #[arg(long)]
+    /// Also write the FRF as CSV (frequency [Hz], magnitude [dB], phase [deg] per output).
+    #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
+    /// Print JSON instead of the summary.
     #[arg(long)]
     pub json: bool,
     /// Plot file (.svg or .png).
@@ -212,6 +223,7 @@ pub struct FrfCmd {
     /// weight for forces, 1 mm for road and prescribed motion).
     #[arg(long)]
     pub verify_rms: Option<f64>,
+    /// Linearize at the URDF pose instead of static equilibrium.
     #[arg(long)]
     pub no_equilibrium: bool,
 }

@@ -21,7 +21,7 @@ use std::sync::Arc;
     name = "emvib",
     version,
     about = "Electro-mechanical vehicle vibration: multibody vehicles (URDF + TOML) on rapier3d-f64, electric drives, road and track excitation, modal and frequency-response analysis.",
-    after_help = "Examples:\n  emvib run models/quarter_car.toml --duration 2 --csv recordings/qc.csv\n  emvib check models/quarter_car.toml\n  emvib modal models/quarter_car.toml --json\n  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg\n  emvib run models/quarter_car.toml --set elements.suspension.stiffness=25e3\n  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61\n\nExit codes: 0 ok, 1 simulation failure, 2 bad input or usage."
+    after_help = "Examples:\n  emvib run models/quarter_car.toml --duration 2 --csv recordings/qc.csv\n  rerun recordings/quarter_car-<hash>.rrd   (the recording of that run; rerun viewer 0.36)\n  emvib check models/quarter_car.toml\n  emvib modal models/quarter_car.toml --json\n  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg\n  emvib run models/quarter_car.toml --set elements.suspension.stiffness=25e3\n  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61\n\nExit codes: 0 ok, 1 simulation failure, 2 bad input or usage."
 )]
 pub struct Cli {
     #[command(subcommand)]

@@ -4,25 +4,35 @@ use super::{ModelArgs, load, write_file};
 use crate::error::Result;
 use std::path::PathBuf;
 
-/// Run the scenario and print peak, RMS and ISO 2631-1 weighted RMS of acceleration channels.
+/// Run the scenario and print peak, RMS, crest factor and the ISO 2631-1
+/// weighted RMS, MTVV and VDV of acceleration channels.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  emvib ride models/quarter_car.toml --duration 1 --channels body_acc.z
+  emvib ride models/four_hub_ev_cruise.toml --skip 1 --json
+  emvib ride models/metro_car.toml --channels car_centre_acc --csv recordings/metro_ride.csv
+
+The scenario runs exactly as `emvib run` runs it (equilibrium, excitation,
+road, driver, railway operation), without writing a recording.")]
 pub struct RideCmd {
     #[command(flatten)]
     pub m: ModelArgs,
     /// Simulated duration [s] (overrides scenario.duration).
-    #[arg(long)]
+    #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
     /// Channels or sensors, comma separated (default: every acceleration channel).
     #[arg(long, value_delimiter = ',')]
     pub channels: Vec<String>,
-    /// Leave the first S seconds out of the statistics.
-    #[arg(long, default_value_t = 0.0)]
+    /// Leave the first S seconds [s] out of the statistics.
+    #[arg(long, default_value_t = 0.0, value_name = "S")]
     pub skip: f64,
-    /// Also write the table as CSV.
-    #[arg(long)]
+    /// Also write the table as CSV (one header row; provenance in FILE.meta.json).
+    #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
+    /// Print the report as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Start from the URDF pose instead of static equilibrium.
     #[arg(long)]
     pub no_equilibrium: bool,
 }
@@ -38,28 +48,39 @@ impl RideCmd {
             json,
             no_equilibrium,
         } = self;
-        {
-            let extra: Vec<String> = duration
-                .map(|d| format!("scenario.duration={d}"))
-                .into_iter()
-                .collect();
-            let model = load(&m, &extra)?;
-            let r = crate::sim::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).expect("serializable")
-                );
-            } else {
-                print!("{}", r.table());
-            }
-            if let Some(p) = csv {
-                write_file(&p, &r.csv(&model.provenance.lines()))?;
-                if !json {
-                    println!("wrote {}", p.display());
-                }
-            }
-            Ok(0)
+        let extra: Vec<String> = duration
+            .map(|d| format!("scenario.duration={d}"))
+            .into_iter()
+            .collect();
+        let model = load(&m, &extra)?;
+        let r = crate::sim::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
+        if json {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&r).expect("serializable")
+            );
+        } else {
+            print!("{}", r.table());
         }
+        if let Some(p) = csv {
+            write_file(&p, &r.csv())?;
+            let meta = serde_json::json!({
+                "model": model.name,
+                "provenance": model.provenance.lines(),
+                "overrides": model.provenance.overrides,
+                "simulated_s": r.simulated_s,
+                "skipped_s": r.skipped_s,
+                "max_loop_error": r.max_loop_error,
+            });
+            let mp = crate::record::csv::meta_path(&p);
+            write_file(
+                &mp,
+                &(serde_json::to_string_pretty(&meta).unwrap_or_default() + "\n"),
+            )?;
+            if !json {
+                println!("wrote {} and {}", p.display(), mp.display());
+            }
+        }
+        Ok(0)
     }
 }

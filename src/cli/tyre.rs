@@ -17,6 +17,8 @@ pub struct TyreArgs<'a> {
     pub json: bool,
     pub csv: Option<&'a Path>,
     pub plot: Option<&'a Path>,
+    /// Print the point-by-point table also when writing a file.
+    pub table: bool,
 }
 
 /// Runs the rig and prints or writes the curves.
@@ -35,7 +37,12 @@ pub fn run(a: &TyreArgs) -> Result<u8> {
     if a.json {
         println!("{}", json_text(a.tir, &mf, &curves));
     } else {
-        print_table(a.tir, &mf, &curves);
+        print_table(
+            a.tir,
+            &mf,
+            &curves,
+            a.table || (a.csv.is_none() && a.plot.is_none()),
+        );
         for p in [a.csv, a.plot].into_iter().flatten() {
             println!("wrote {}", p.display());
         }
@@ -79,7 +86,7 @@ fn write_plot(p: &Path, tir: &Path, curves: &[RigCurve]) -> Result<()> {
     r.map_err(|e| Error::output(p, e))
 }
 
-fn print_table(path: &Path, mf: &Mf52Longitudinal, curves: &[RigCurve]) {
+fn print_table(path: &Path, mf: &Mf52Longitudinal, curves: &[RigCurve], points: bool) {
     println!(
         "{}: MF 5.2 pure longitudinal slip, F_z0 = {} N (nominal load)",
         path.display(),
@@ -94,6 +101,9 @@ fn print_table(path: &Path, mf: &Mf52Longitudinal, curves: &[RigCurve]) {
             "    peak {:.2} N at kappa = {:.5}; trough {:.2} N at kappa = {:.5}",
             c.peak.fx, c.peak.kappa, c.trough.fx, c.trough.kappa
         );
+    }
+    if !points {
+        return;
     }
     let mut head = format!("{:>10}", "kappa");
     for c in curves {
@@ -186,27 +196,36 @@ mod tests {
 
 /// Steady-state tyre rig: F_x(κ) curves of a .tir file at fixed wheel loads.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61
+  emvib tyre models/tyres/passenger_205_60R15.tir --fz 4000 --slip -1..1 --plot recordings/fx.svg
+  emvib tyre models/tyres/passenger_205_60R15.tir --fz 4000 --slip 0..0.2 --csv recordings/fx.csv --table
+
+With --plot or --csv the point-by-point table is printed only with --table.")]
 pub struct TyreCmd {
     /// Tyre property file (.tir).
     pub tir: PathBuf,
     /// Wheel loads [N], comma separated, e.g. 3000,4000.
-    #[arg(long)]
+    #[arg(long, value_name = "N[,N…]")]
     pub fz: String,
-    /// Slip range FROM..TO, e.g. -0.3..0.3.
-    #[arg(long, allow_hyphen_values = true)]
+    /// Longitudinal slip range κ [1] FROM..TO, e.g. -0.3..0.3.
+    #[arg(long, allow_hyphen_values = true, value_name = "FROM..TO")]
     pub slip: String,
     /// Number of slip points (default 201).
     #[arg(long)]
     pub points: Option<usize>,
-    /// Machine-readable output.
+    /// Print JSON (forces [N], slip [1]) instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Also write the curves as CSV.
-    #[arg(long)]
+    /// Also write the curves as CSV (κ [1], F_x [N] per load).
+    #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
-    /// Plot file (.png or .svg).
-    #[arg(long)]
+    /// Plot F_x(κ) [N] to this file (.png or .svg).
+    #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Print the point-by-point table also with --plot or --csv.
+    #[arg(long)]
+    pub table: bool,
 }
 
 impl TyreCmd {
@@ -219,6 +238,7 @@ impl TyreCmd {
             json,
             csv,
             plot,
+            table,
         } = self;
         run(&TyreArgs {
             tir: &tir,
@@ -228,6 +248,7 @@ impl TyreCmd {
             json,
             csv: csv.as_deref(),
             plot: plot.as_deref(),
+            table,
         })
     }
 }

@@ -86,6 +86,12 @@ impl ForceElement for JointSpring {
     fn outputs(&self) -> Vec<String> {
         vec!["force".into(), "q".into()]
     }
+    fn output_units(&self) -> Vec<&'static str> {
+        match self.kind {
+            JointAxisKind::Linear => vec!["N", "m"],
+            JointAxisKind::Angular => vec!["N·m", "rad"],
+        }
+    }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         out.extend([self.generalized_force(s), s.joints[self.joint].q[0]]);
     }

@@ -128,6 +128,13 @@ pub trait ForceElement: Send + Sync {
     fn outputs(&self) -> Vec<String> {
         Vec::new()
     }
+    /// Units of the output channels, in the order of [`Self::outputs`]
+    /// (SI, `1` for dimensionless); an element whose output names do not
+    /// say their unit by the convention of [`crate::sensor::unit_by_name`]
+    /// declares them here. Empty: by that convention.
+    fn output_units(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
     /// Values of the output channels, in the order of [`Self::outputs`].
     fn eval_outputs(&self, _s: &StateView, _out: &mut Vec<f64>) {}
     /// Advances internal states over one step `dt` from the current state.

@@ -285,6 +285,14 @@ impl ForceElement for TractionDrive {
         }
         v
     }
+    fn output_units(&self) -> Vec<&'static str> {
+        let mut u = Vec::new();
+        for _ in &self.motors {
+            u.extend(["N·m", "N·m", "rad/s", "A", "A", "A", "Wb", "Wb"]);
+        }
+        u.extend(["N·m", "N·m", "Wb", "Wb", "rad/s", "1", "1", "Hz", "1"]);
+        u
+    }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let w = self.rotor_speeds(s);
         for k in 0..self.motors.len() {

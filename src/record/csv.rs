@@ -1,13 +1,22 @@
-//! CSV output of sensor channels: `#` provenance header lines, then a header
-//! row `time_s,<channel>…` and one row per output sample. Rows are written as
-//! they are produced and flushed in chunks, so an interrupted run leaves a
-//! valid file of complete rows. Channels at different rates go to separate
-//! files: the default-rate file at the given path, others at `<stem>.<rate>hz.csv`.
+//! CSV output of sensor channels.
+//!
+//! Each file has exactly one header row, `time_s,<name> [<unit>],…`, then
+//! one row per output instant, so `numpy.genfromtxt(path, delimiter=",",
+//! names=True)` and `pandas.read_csv(path)` read it as it is. Channels at
+//! different rates go to separate files: the channels at the scenario's
+//! `output_rate_hz` to the given path, the others to `<stem>.<rate>hz.csv`
+//! beside it. Provenance (emvib version, file hashes, overrides, seed, dt),
+//! the files and, per channel, unit, rate and filter go to the sidecar
+//! `<stem>.meta.json`. Rows are written as they are produced and flushed in
+//! blocks, so an interrupted run leaves a valid file of complete rows.
 
 use crate::error::{Error, Result};
+use crate::record::sink::{Artifact, RunEnd, Sink};
+use crate::sensor::Channel;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// One CSV file: the channels of one rate.
 pub struct CsvWriter {
     path: PathBuf,
     out: std::io::BufWriter<std::fs::File>,
@@ -17,15 +26,15 @@ pub struct CsvWriter {
     rows: usize,
 }
 
+/// Header name of a channel: `name [unit]` (`[1]` for dimensionless).
+pub fn header_name(c: &Channel) -> String {
+    crate::record::layout::series_name(c)
+}
+
 impl CsvWriter {
-    /// Creates the file with provenance lines and a header for `names`.
+    /// Creates the file with its header row `time_s,<names>`.
     /// `columns` are the channel indices this file holds, in order.
-    pub fn create(
-        path: &Path,
-        provenance: &[String],
-        names: &[String],
-        columns: Vec<usize>,
-    ) -> Result<Self> {
+    pub fn create(path: &Path, names: &[String], columns: Vec<usize>) -> Result<Self> {
         if let Some(dir) = path.parent() {
             if !dir.as_os_str().is_empty() {
                 std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
@@ -34,11 +43,14 @@ impl CsvWriter {
         let f = std::fs::File::create(path).map_err(|e| Error::output(path, e))?;
         let mut out = std::io::BufWriter::new(f);
         let io = |e: std::io::Error| Error::output(path, e);
-        for l in provenance {
-            writeln!(out, "# {l}").map_err(io)?;
-        }
         write!(out, "time_s").map_err(io)?;
         for n in names {
+            if n.contains(',') || n.contains('"') {
+                return Err(Error::output(
+                    path,
+                    format!("channel name '{n}' holds a comma or quote; rename the sensor"),
+                ));
+            }
             write!(out, ",{n}").map_err(io)?;
         }
         writeln!(out).map_err(io)?;
@@ -56,6 +68,10 @@ impl CsvWriter {
 
     pub fn columns(&self) -> &[usize] {
         &self.columns
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// Sets column `k` of the current row; writes the row once all are set.
@@ -92,10 +108,132 @@ pub fn path_for_rate(path: &Path, rate: f64, main_rate: f64) -> PathBuf {
     path.with_file_name(format!("{stem}.{}hz.csv", format_rate(rate)))
 }
 
+/// Sidecar of a CSV (or any output) `path`: `<stem>.meta.json`.
+pub fn meta_path(path: &Path) -> PathBuf {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("out");
+    path.with_file_name(format!("{stem}.meta.json"))
+}
+
 fn format_rate(r: f64) -> String {
     if (r - r.round()).abs() < 1e-9 {
         format!("{}", r.round() as i64)
     } else {
         format!("{r}")
+    }
+}
+
+/// The CSV sink of a run: one file per rate and the `.meta.json` sidecar.
+pub struct CsvSink {
+    files: Vec<CsvWriter>,
+    /// channel → (file, column), `usize::MAX` if not written.
+    slot: Vec<(usize, usize)>,
+    meta_path: PathBuf,
+    meta: serde_json::Value,
+    done: bool,
+}
+
+impl CsvSink {
+    /// Creates the files for `channels`; `meta` is the provenance object of
+    /// the run (its `files` and `channels` entries are filled in here).
+    pub fn create(
+        path: &Path,
+        channels: &[Channel],
+        delays: &[f64],
+        main_rate: f64,
+        mut meta: serde_json::Value,
+    ) -> Result<CsvSink> {
+        let mut rates: Vec<f64> = Vec::new();
+        for c in channels {
+            if !rates
+                .iter()
+                .any(|r| (r - c.rate_hz).abs() < 1e-9 * c.rate_hz)
+            {
+                rates.push(c.rate_hz);
+            }
+        }
+        let mut files = Vec::new();
+        let mut slot = vec![(usize::MAX, 0); channels.len()];
+        let mut listing = Vec::new();
+        for r in rates {
+            let cols: Vec<usize> = (0..channels.len())
+                .filter(|&c| (channels[c].rate_hz - r).abs() < 1e-9 * r)
+                .collect();
+            let names: Vec<String> = cols.iter().map(|&c| header_name(&channels[c])).collect();
+            let p = path_for_rate(path, r, main_rate);
+            for (k, &c) in cols.iter().enumerate() {
+                slot[c] = (files.len(), k);
+            }
+            listing.push(serde_json::json!({
+                "path": p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default(),
+                "rate_hz": r,
+                "columns": std::iter::once("time_s".to_string()).chain(names.iter().cloned()).collect::<Vec<_>>(),
+            }));
+            files.push(CsvWriter::create(&p, &names, cols)?);
+        }
+        if let Some(o) = meta.as_object_mut() {
+            o.insert("files".into(), serde_json::Value::Array(listing));
+            o.insert(
+                "channels".into(),
+                crate::record::rerun_out::channels_json(channels, delays),
+            );
+        }
+        let meta_path = meta_path(path);
+        write_json(&meta_path, &meta)?;
+        Ok(CsvSink {
+            files,
+            slot,
+            meta_path,
+            meta,
+            done: false,
+        })
+    }
+
+    /// Paths of the CSV files, main rate first.
+    pub fn paths(&self) -> Vec<PathBuf> {
+        self.files.iter().map(|f| f.path.clone()).collect()
+    }
+}
+
+fn write_json(p: &Path, v: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(v).unwrap_or_default();
+    std::fs::write(p, text + "\n").map_err(|e| Error::output(p, e))
+}
+
+impl Sink for CsvSink {
+    fn name(&self) -> &'static str {
+        "csv"
+    }
+
+    fn sample(&mut self, c: usize, t: f64, v: f64) -> Result<()> {
+        let (fi, k) = self.slot[c];
+        if fi != usize::MAX {
+            self.files[fi].set(k, t, v)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, end: &RunEnd, _artifacts: &mut Vec<Artifact>) -> Result<Vec<PathBuf>> {
+        if self.done {
+            return Ok(Vec::new());
+        }
+        self.done = true;
+        let mut out = Vec::new();
+        for f in self.files.drain(..) {
+            out.push(f.path.clone());
+            f.finish()?;
+        }
+        if let Some(o) = self.meta.as_object_mut() {
+            o.insert(
+                "end".into(),
+                serde_json::json!({
+                    "t_s": end.t,
+                    "interrupted": end.interrupted,
+                    "failure": end.failure,
+                }),
+            );
+        }
+        write_json(&self.meta_path, &self.meta)?;
+        out.push(self.meta_path.clone());
+        Ok(out)
     }
 }

@@ -12,7 +12,7 @@ use std::path::Path;
 pub fn write_modes(path: &Path, w: &mut World, res: &ModalResult) -> Result<()> {
     let model = w.model.clone();
     let prov = model.provenance.lines();
-    let rec = RerunWriter::create(path, &model, &prov, &[])?;
+    let rec = RerunWriter::create(path, &model, &prov, &[], &[])?;
     let saved = w.save_state();
     // Model size from the body positions at equilibrium.
     let ps: Vec<_> = w

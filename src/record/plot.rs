@@ -2739,3 +2739,16 @@ mod tests {
         assert_eq!(p.colour_label, "dB re 1 unit²/Hz");
     }
 }
+
+/// The numbers behind a map as CSV text, one header row and one row per
+/// cell (time-major): `time_s,freq_hz,<value> [<unit>]`.
+pub fn spectrogram_csv(s: &crate::signal::stft::Spectrogram, value: &str) -> String {
+    let mut out = format!("time_s,freq_hz,{value}\n");
+    let nf = s.freqs_hz.len();
+    for (i, t) in s.times_s.iter().enumerate() {
+        for (k, f) in s.freqs_hz.iter().enumerate() {
+            out.push_str(&format!("{t:.6},{f:.6},{:.6e}\n", s.values[i * nf + k]));
+        }
+    }
+    out
+}

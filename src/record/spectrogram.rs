@@ -279,6 +279,14 @@ pub fn line_points(
 
 /// Renders one map from the recorded samples (records indexed by channel).
 pub fn render(job: &SpectrogramJob, records: &[Record]) -> Result<Image, String> {
+    render_with_data(job, records).map(|r| r.0)
+}
+
+/// [`render`], also returning the map's numbers (amplitude STFT, cropped).
+pub fn render_with_data(
+    job: &SpectrogramJob,
+    records: &[Record],
+) -> Result<(Image, crate::signal::stft::Spectrogram), String> {
     let d = &job.desc;
     let r = &records[job.channel];
     let n = (d.window_s * job.rate_hz).round() as usize;
@@ -331,8 +339,120 @@ pub fn render(job: &SpectrogramJob, records: &[Record]) -> Result<Image, String>
             }
         }
     }
-    plot.render()
-        .map_err(|e| format!("spectrogram '{}': {e}", job.name))
+    let img = plot
+        .render()
+        .map_err(|e| format!("spectrogram '{}': {e}", job.name))?;
+    Ok((img, s))
+}
+
+/// The `[[spectrograms]]` maps as a run's sink: keeps the channels the maps
+/// need, renders them at the end (also after a failure: up to that moment),
+/// writes `DIR/<name>.png` and the numbers behind it, `DIR/<name>.csv`
+/// ([`crate::record::plot::spectrogram_csv`], amplitude in the channel's
+/// unit), and publishes the images for the recording (`spectrograms/<name>`).
+pub struct MapsSink {
+    jobs: Vec<SpectrogramJob>,
+    keep: Vec<bool>,
+    kept: Vec<Record>,
+    units: Vec<&'static str>,
+    dir: Option<std::path::PathBuf>,
+    quiet: bool,
+}
+
+impl MapsSink {
+    pub fn new(
+        descs: &[SpectrogramDesc],
+        channels: &[Channel],
+        dir: Option<std::path::PathBuf>,
+        quiet: bool,
+        origin: &std::path::Path,
+    ) -> crate::error::Result<MapsSink> {
+        let jobs = plan(descs, channels).map_err(|e| crate::error::Error::input(origin, e))?;
+        let mut keep = vec![false; channels.len()];
+        for j in &jobs {
+            for c in [Some(j.channel), j.speed, j.switching]
+                .into_iter()
+                .flatten()
+            {
+                keep[c] = true;
+            }
+        }
+        Ok(MapsSink {
+            jobs,
+            keep,
+            kept: vec![Record::default(); channels.len()],
+            units: channels.iter().map(|c| c.unit).collect(),
+            dir,
+            quiet,
+        })
+    }
+}
+
+impl crate::record::sink::Sink for MapsSink {
+    fn name(&self) -> &'static str {
+        "maps"
+    }
+
+    fn sample(&mut self, c: usize, t: f64, v: f64) -> crate::error::Result<()> {
+        if self.keep[c] {
+            self.kept[c].t.push(t);
+            self.kept[c].v.push(v);
+        }
+        Ok(())
+    }
+
+    fn finish(
+        &mut self,
+        _end: &crate::record::sink::RunEnd,
+        artifacts: &mut Vec<crate::record::sink::Artifact>,
+    ) -> crate::error::Result<Vec<std::path::PathBuf>> {
+        use crate::error::Error;
+        let mut files = Vec::new();
+        if let Some(dir) = &self.dir {
+            if !self.jobs.is_empty() {
+                std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+            }
+        }
+        for j in &self.jobs {
+            match render_with_data(j, &self.kept) {
+                Ok((img, s)) => {
+                    if let Some(dir) = &self.dir {
+                        let p = dir.join(format!("{}.png", j.name));
+                        img.write_png(&p).map_err(|e| Error::output(&p, e))?;
+                        files.push(p);
+                        let unit = j.desc.unit.clone().unwrap_or_else(|| {
+                            let u = self.units[j.channel];
+                            if u.is_empty() {
+                                "1".into()
+                            } else {
+                                u.to_string()
+                            }
+                        });
+                        let p = dir.join(format!("{}.csv", j.name));
+                        std::fs::write(
+                            &p,
+                            crate::record::plot::spectrogram_csv(
+                                &s,
+                                &format!("amplitude [{unit}]"),
+                            ),
+                        )
+                        .map_err(|e| Error::output(&p, e))?;
+                        files.push(p);
+                    }
+                    artifacts.push(crate::record::sink::Artifact::Image {
+                        entity: format!("spectrograms/{}", j.name),
+                        image: img,
+                    });
+                }
+                Err(e) => {
+                    if !self.quiet {
+                        eprintln!("warning: {e}");
+                    }
+                }
+            }
+        }
+        Ok(files)
+    }
 }
 
 #[cfg(test)]
@@ -346,6 +466,7 @@ mod tests {
             unit: "",
             rate_hz: rate,
             decimation: 1,
+            motion: false,
         }
     }
 

@@ -248,6 +248,43 @@ impl Decimator {
         self.phase = 0;
     }
 
+    /// Like [`Self::prime`], and sets the output phase so that, counting the
+    /// pushes after priming from 0 (push 0: the sample at t = 0), outputs
+    /// come on the pushes `j ≡ D (mod M)`: each output then estimates the
+    /// input at `(j − D) dt`, a multiple of `M dt` (the output grid from
+    /// t = 0 on, once `j ≥ D`).
+    pub fn prime_aligned(&mut self, x: f64) {
+        self.buf.iter_mut().for_each(|v| *v = x);
+        let m = self.factor;
+        let d = self.group_delay_samples() % m;
+        self.phase = (m - 1 - d) % m;
+    }
+
+    /// Sign ripple: the sum of the magnitudes of the negative taps. For an
+    /// input within `[0, F]` every output is ≥ `−F · sign_ripple()` (and
+    /// ≤ `F (1 + sign_ripple())`): the most a one-sided signal can overshoot
+    /// through zero, reached only by inputs with content near the cut-off.
+    /// 0 for factor 1.
+    pub fn sign_ripple(&self) -> f64 {
+        self.taps.iter().filter(|h| **h < 0.0).map(|h| -h).sum()
+    }
+
+    /// Step ripple: the largest overshoot of the step response beyond its
+    /// final value, or its undershoot below zero before the step,
+    /// `max(max_k s_k − 1, −min_k s_k)` with `s_k = Σ_{i≤k} h_i`. A signal
+    /// stepping from `F` to 0 (a tyre lifting off) dips to `−F · step_ripple()`
+    /// at most.
+    pub fn step_ripple(&self) -> f64 {
+        let mut s = 0.0;
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for h in &self.taps {
+            s += h;
+            lo = lo.min(s);
+            hi = hi.max(s);
+        }
+        (hi - 1.0).max(-lo)
+    }
+
     /// Feeds one input sample; returns an output on every `M`-th call.
     pub fn push(&mut self, x: f64) -> Option<f64> {
         if self.factor == 1 {

@@ -7,8 +7,9 @@ use crate::error::{Error, Result};
 use crate::linear::{linearize, modal};
 use crate::model::Model;
 use crate::model::description::SignalDesc;
-use crate::record::csv::{CsvWriter, path_for_rate};
+use crate::record::csv::CsvSink;
 use crate::record::rerun_out::RerunWriter;
+use crate::record::sink::{RunEnd, Sink, Sinks};
 use crate::sensor::SensorSet;
 use crate::world::equilibrium::EquilibriumReport;
 use crate::world::{InputKind, World};
@@ -76,16 +77,21 @@ pub struct RunOptions {
     pub equilibrium: Option<bool>,
     pub progress: bool,
     pub quiet: bool,
-    /// Folder for the PNG files of `[analysis]` and `[[spectrograms]]` (default: none).
+    /// Folder for the PNG files (and the numbers behind them, CSV) of
+    /// `[analysis]` and `[[spectrograms]]` (default: none).
     pub plots: Option<PathBuf>,
+    /// Track the largest loop-closure error over the run.
+    pub loop_error: bool,
+    /// Time every sink call (benchmarks; see [`RunSummary::sink_times`]).
+    pub time_sinks: bool,
     /// Keep every channel in memory and return it in [`RunSummary::recorded`]
     /// (for library callers: the Python bindings, sweeps; default: no).
     pub keep_channels: bool,
 }
 
 /// Channels kept in memory by a run with [`RunOptions::keep_channels`]: the
-/// samples a recording would hold (decimated, at each channel's rate, times
-/// shifted by the anti-alias filter delay as in the `.rrd`).
+/// samples a recording holds (decimated, at each channel's rate, on the
+/// recording time axis from t = 0, delay compensated).
 #[derive(Clone, Debug, Default)]
 pub struct Recorded {
     pub channels: Vec<crate::sensor::Channel>,
@@ -97,18 +103,46 @@ pub struct Recorded {
     pub provenance: Vec<String>,
 }
 
+/// The in-memory sink of [`RunOptions::keep_channels`].
+struct MemorySink(std::rc::Rc<std::cell::RefCell<Recorded>>);
+
+impl Sink for MemorySink {
+    fn name(&self) -> &'static str {
+        "memory"
+    }
+    fn sample(&mut self, c: usize, t: f64, v: f64) -> Result<()> {
+        let mut r = self.0.borrow_mut();
+        r.t[c].push(t);
+        r.v[c].push(v);
+        Ok(())
+    }
+    fn finish(
+        &mut self,
+        _end: &RunEnd,
+        _artifacts: &mut Vec<crate::record::sink::Artifact>,
+    ) -> Result<Vec<PathBuf>> {
+        Ok(Vec::new())
+    }
+}
+
 /// Summary of a run.
 #[derive(Debug)]
 pub struct RunSummary {
     pub steps: u64,
     pub sim_time: f64,
     pub wall_s: f64,
+    /// Wall time spent in the output sinks (recording, CSV, maps) [s].
+    pub sink_s: f64,
     pub equilibrium: Option<EquilibriumReport>,
     pub step_limit: Option<StepLimit>,
     pub interrupted: bool,
     /// The failure that stopped the run early (outputs are still valid).
     pub failure: Option<Error>,
     pub outputs: Vec<PathBuf>,
+    /// Largest loop-closure error over the run [m or rad] (with `loop_error`).
+    pub max_loop_error: f64,
+    /// (sink, wall time [s]) with `time_sinks` (finishing always timed).
+    pub sink_times: Vec<(String, f64)>,
     /// The channels, with [`RunOptions::keep_channels`].
     pub recorded: Option<Recorded>,
 }
@@ -265,21 +299,115 @@ impl Signal {
     }
 }
 
+/// Provenance of a run as JSON (the CSV sidecar).
+fn provenance_json(model: &Model, lines: &[String], equilibrium: bool) -> serde_json::Value {
+    let sc = &model.desc.scenario;
+    serde_json::json!({
+        "model": model.name,
+        "description": model.path.display().to_string(),
+        "emvib": model.provenance.emvib_version,
+        "files": model.provenance.files.iter().map(|(p, h)| serde_json::json!({"path": p, "sha256": h})).collect::<Vec<_>>(),
+        "overrides": model.provenance.overrides,
+        "seed": sc.seed,
+        "dt_s": sc.dt,
+        "duration_s": sc.duration,
+        "output_rate_hz": sc.output_rate_hz,
+        "equilibrium": equilibrium,
+        "provenance": lines,
+        "time_axis": "channels on k/rate_hz from t = 0 to the last simulated instant; anti-alias FIR (Kaiser-windowed sinc, passband 0.8 x output Nyquist, >= 80 dB alias rejection), delay compensated",
+    })
+}
+
+/// The sinks of a run, in finishing order: maps and analysis (they publish
+/// images), the caller's extra sinks, CSV, the recording (stores the images).
+/// A new sink is one more `push` here.
+fn build_sinks(
+    model: &Arc<Model>,
+    opts: &RunOptions,
+    sensors: &SensorSet,
+    provenance: &[String],
+    equilibrium: bool,
+    extra: Vec<Box<dyn Sink>>,
+) -> Result<Sinks> {
+    let ch = &sensors.channels;
+    let delays: Vec<f64> = (0..ch.len()).map(|c| sensors.delay(c)).collect();
+    let wants_maps = opts.rrd.is_some() || opts.plots.is_some();
+    let mut sinks = Sinks::default();
+    if wants_maps && !model.desc.spectrograms.is_empty() {
+        sinks.push(Box::new(crate::record::spectrogram::MapsSink::new(
+            &model.desc.spectrograms,
+            ch,
+            opts.plots.clone(),
+            opts.quiet,
+            &model.path,
+        )?));
+    }
+    if let (Some(a), true) = (&model.desc.analysis, wants_maps) {
+        sinks.push(Box::new(crate::analysis::AnalysisSink::new(
+            a,
+            ch,
+            &model.path,
+            opts.plots.clone(),
+            opts.quiet,
+        )?));
+    }
+    for s in extra {
+        sinks.push(s);
+    }
+    if let Some(p) = &opts.csv {
+        sinks.push(Box::new(CsvSink::create(
+            p,
+            ch,
+            &delays,
+            model.desc.scenario.output_rate_hz,
+            provenance_json(model, provenance, equilibrium),
+        )?));
+    }
+    if let Some(p) = &opts.rrd {
+        sinks.push(Box::new(RerunWriter::create(
+            p, model, provenance, ch, &delays,
+        )?));
+    }
+    Ok(sinks)
+}
+
+fn progress_bar(duration: f64) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new((duration * 1000.0).round().max(1.0) as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {msg} simulated, {elapsed} elapsed, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b
+}
+
 /// Runs the model's scenario. `stop` interrupts the run cleanly when set.
 pub fn run(
     model: Arc<Model>,
     opts: &RunOptions,
     stop: Option<Arc<AtomicBool>>,
 ) -> Result<RunSummary> {
+    run_with(model, opts, stop, Vec::new())
+}
+
+/// [`run`] with extra sinks fed beside the outputs of `opts` (e.g. the ride
+/// statistics of [`ride`]).
+pub fn run_with(
+    model: Arc<Model>,
+    opts: &RunOptions,
+    stop: Option<Arc<AtomicBool>>,
+    extra: Vec<Box<dyn Sink>>,
+) -> Result<RunSummary> {
     let sc = model.desc.scenario.clone();
     let equilibrium = opts.equilibrium.unwrap_or(sc.equilibrium);
     let (mut w, eq, limit) = prepare(model.clone(), equilibrium)?;
     let mut sensors = SensorSet::new(&w)?;
+    sensors.align_output_grid();
     let mut provenance = model.provenance.lines();
     provenance.push(format!("seed {}", sc.seed));
     provenance.push(format!("dt {}", sc.dt));
     provenance.push(format!("equilibrium {}", equilibrium));
-    let mut outputs = Vec::new();
 
     // Excitation signal.
     let signal = match &sc.excitation {
@@ -308,98 +436,60 @@ pub fn run(
         }
     };
 
-    // Writers.
-    let mut rrd = match &opts.rrd {
-        Some(p) => {
-            outputs.push(p.clone());
-            Some(RerunWriter::create(
-                p,
-                &model,
-                &provenance,
-                &sensors.channels,
-            )?)
-        }
-        None => None,
-    };
-    let mut csvs: Vec<CsvWriter> = Vec::new();
-    let mut csv_of = vec![(usize::MAX, 0usize); sensors.channels.len()];
-    if let Some(p) = &opts.csv {
-        let mut rates: Vec<f64> = Vec::new();
-        for c in &sensors.channels {
-            if !rates
-                .iter()
-                .any(|r| (r - c.rate_hz).abs() < 1e-9 * c.rate_hz)
-            {
-                rates.push(c.rate_hz);
-            }
-        }
-        for r in rates {
-            let cols: Vec<usize> = (0..sensors.channels.len())
-                .filter(|&c| (sensors.channels[c].rate_hz - r).abs() < 1e-9 * r)
-                .collect();
-            let names: Vec<String> = cols
-                .iter()
-                .map(|&c| sensors.channels[c].name.clone())
-                .collect();
-            let path = path_for_rate(p, r, sc.output_rate_hz);
-            let fi = csvs.len();
-            for (k, &c) in cols.iter().enumerate() {
-                csv_of[c] = (fi, k);
-            }
-            outputs.push(path.clone());
-            csvs.push(CsvWriter::create(&path, &provenance, &names, cols)?);
-        }
+    let mem = opts.keep_channels.then(|| {
+        let n = sensors.channels.len();
+        std::rc::Rc::new(std::cell::RefCell::new(Recorded {
+            channels: sensors.channels.clone(),
+            t: vec![Vec::new(); n],
+            v: vec![Vec::new(); n],
+            provenance: provenance.clone(),
+        }))
+    });
+    let mut extra = extra;
+    if let Some(m) = &mem {
+        extra.push(Box::new(MemorySink(m.clone())));
     }
-
-    // Time–frequency maps: channels to keep in memory for the end of the run.
-    let spectro_jobs =
-        if (rrd.is_some() || opts.plots.is_some()) && !model.desc.spectrograms.is_empty() {
-            crate::record::spectrogram::plan(&model.desc.spectrograms, &sensors.channels)
-                .map_err(|e| Error::input(&model.path, e))?
-        } else {
-            Vec::new()
-        };
-    let mut keep = vec![false; sensors.channels.len()];
-    for j in &spectro_jobs {
-        for c in [Some(j.channel), j.speed, j.switching]
-            .into_iter()
-            .flatten()
-        {
-            keep[c] = true;
-        }
-    }
-    let mut kept: Vec<crate::record::spectrogram::Record> =
-        vec![Default::default(); sensors.channels.len()];
-    // Spectra and spectrograms of `[analysis]`, kept in memory during the run.
-    let mut analysis =
-        match &model.desc.analysis {
-            Some(a) if opts.plots.is_some() || rrd.is_some() => Some(
-                crate::analysis::Collector::new(a, &sensors.channels, &model.path)?,
-            ),
-            _ => None,
-        };
-
+    let mut sinks = build_sinks(&model, opts, &sensors, &provenance, equilibrium, extra)?;
+    sinks.timed = opts.time_sinks;
     let n_steps = (sc.duration / sc.dt).round() as u64;
     let display_every = ((1.0 / sc.display_rate_hz) / sc.dt).round().max(1.0) as u64;
     let t0 = std::time::Instant::now();
+    let mut sink_s = 0.0;
     let mut bar: Option<indicatif::ProgressBar> = None;
     let mut failure = None;
     let mut interrupted = false;
     let mut steps = 0;
-    let delays: Vec<f64> = (0..sensors.channels.len())
-        .map(|c| sensors.delay(c))
-        .collect();
-    let mut mem = opts.keep_channels.then(|| Recorded {
-        channels: sensors.channels.clone(),
-        t: vec![Vec::new(); sensors.channels.len()],
-        v: vec![Vec::new(); sensors.channels.len()],
-        provenance: provenance.clone(),
-    });
-    if let Some(r) = &rrd {
-        r.log_poses(&model, w.t, w.body_states())?;
+    let mut max_loop = 0.0f64;
+    let loop_error = |w: &World| {
+        w.constraint_errors()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    if opts.loop_error {
+        max_loop = loop_error(&w);
     }
+    // The start state is the first sample of every channel (t = 0).
+    let ts = std::time::Instant::now();
     sensors.sample(&w);
+    let mut write_err = None;
+    sensors.decimate_at(|c, t, v| {
+        if let Err(e) = sinks.sample(c, t, v) {
+            write_err.get_or_insert(e);
+        }
+    });
+    if write_err.is_none() {
+        if let Err(e) = sinks.poses(w.t, w.body_states()) {
+            write_err = Some(e);
+        }
+    }
+    sink_s += ts.elapsed().as_secs_f64();
+    if let Some(e) = write_err.take() {
+        failure = Some(e);
+    }
     for step in 0..n_steps {
+        if failure.is_some() {
+            break;
+        }
         if stop
             .as_ref()
             .map(|s| s.load(Ordering::Relaxed))
@@ -419,56 +509,33 @@ pub fn run(
             break;
         }
         steps += 1;
+        if opts.loop_error {
+            max_loop = max_loop.max(loop_error(&w));
+        }
         sensors.sample(&w);
-        let t = w.t;
-        let mut write_err = None;
-        sensors.decimate(|c, v| {
-            let tc = t - delays[c];
-            if let Some(r) = rrd.as_mut() {
-                if let Err(e) = r.push(c, tc, v) {
-                    write_err.get_or_insert(e);
-                }
-            }
-            if keep[c] {
-                kept[c].t.push(tc);
-                kept[c].v.push(v);
-            }
-            if let Some(m) = mem.as_mut() {
-                m.t[c].push(tc);
-                m.v[c].push(v);
-            }
-            if let Some(a) = analysis.as_mut() {
-                a.push(c, tc, v);
-            }
-            let (fi, k) = csv_of[c];
-            if fi != usize::MAX {
-                if let Err(e) = csvs[fi].set(k, tc, v) {
-                    write_err.get_or_insert(e);
-                }
+        let ts = std::time::Instant::now();
+        sensors.decimate_at(|c, t, v| {
+            if let Err(e) = sinks.sample(c, t, v) {
+                write_err.get_or_insert(e);
             }
         });
-        if let Some(e) = write_err {
+        if (step + 1) % display_every == 0 && write_err.is_none() {
+            if let Err(e) = sinks.poses(w.t, w.body_states()) {
+                write_err = Some(e);
+            }
+        }
+        sink_s += ts.elapsed().as_secs_f64();
+        if let Some(e) = write_err.take() {
             failure = Some(e);
             break;
         }
-        if (step + 1) % display_every == 0 {
-            if let Some(r) = &rrd {
-                r.log_poses(&model, w.t, w.body_states())?;
-            }
-        }
         if opts.progress && bar.is_none() && t0.elapsed().as_secs_f64() > 1.0 {
-            let b = indicatif::ProgressBar::new(n_steps);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} steps, {elapsed} elapsed, eta {eta}",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            bar = Some(b);
+            bar = Some(progress_bar(sc.duration));
         }
         if let Some(b) = &bar {
             if step % 256 == 0 {
-                b.set_position(step + 1);
+                b.set_position((w.t * 1000.0).round() as u64);
+                b.set_message(format!("{:.3} s of {:.3} s", w.t, sc.duration));
             }
         }
     }
@@ -476,61 +543,40 @@ pub fn run(
         b.finish_and_clear();
     }
     let wall_s = t0.elapsed().as_secs_f64();
-    // Maps of what was recorded (also after a failure: up to that moment).
-    if let Some(dir) = &opts.plots {
-        if !spectro_jobs.is_empty() {
-            std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+    // The last outputs up to the last simulated instant (also after a
+    // failure or an interruption).
+    let ts = std::time::Instant::now();
+    let mut write_err = None;
+    sensors.flush(|c, t, v| {
+        if let Err(e) = sinks.sample(c, t, v) {
+            write_err.get_or_insert(e);
         }
-    }
-    for j in &spectro_jobs {
-        match crate::record::spectrogram::render(j, &kept) {
-            Ok(img) => {
-                if let Some(dir) = &opts.plots {
-                    let p = dir.join(format!("{}.png", j.name));
-                    img.write_png(&p).map_err(|e| Error::output(&p, e))?;
-                    outputs.push(p);
-                }
-                if let Some(r) = &rrd {
-                    r.log_image(&format!("spectrograms/{}", j.name), &img)?;
-                }
-            }
-            Err(e) => {
-                if !opts.quiet {
-                    eprintln!("warning: {e}");
-                }
-            }
-        }
-    }
-    if let (Some(a), None, false) = (&analysis, &failure, interrupted) {
-        let (files, skipped) = a.finish(opts.plots.as_deref(), rrd.as_ref().map(|r| r.stream()))?;
-        outputs.extend(files);
-        for m in skipped {
-            if !opts.quiet {
-                eprintln!("warning: analysis skipped: {m}");
-            }
-            if let Some(r) = &rrd {
-                let _ = r.log_text("analysis/skipped", &m);
-            }
-        }
-    }
-    if let Some(r) = rrd.take() {
-        if let Some(f) = &failure {
-            let _ = r.log_text("failure", &f.to_string());
-        }
-        r.finish()?;
-    }
-    for c in csvs {
-        c.finish()?;
+    });
+    let end = RunEnd {
+        t: w.t,
+        interrupted,
+        failure: failure
+            .as_ref()
+            .map(|f: &Error| f.to_string())
+            .or_else(|| write_err.as_ref().map(|e| e.to_string())),
+    };
+    let (outputs, _) = sinks.finish(&end)?;
+    sink_s += ts.elapsed().as_secs_f64();
+    if let (Some(e), None) = (write_err, &failure) {
+        failure = Some(e);
     }
     Ok(RunSummary {
         steps,
         sim_time: w.t,
         wall_s,
+        sink_s,
         equilibrium: eq,
         step_limit: limit,
         interrupted,
         failure,
         outputs,
-        recorded: mem,
+        max_loop_error: max_loop,
+        sink_times: sinks.timings(),
+        recorded: mem.map(|m| m.take()),
     })
 }

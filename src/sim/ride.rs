@@ -1,43 +1,63 @@
-//! Ride statistics of a scenario run (`emvib ride`): RMS, peak and ISO 2631-1
-//! frequency-weighted RMS of acceleration channels.
+//! Ride statistics of a scenario run (`emvib ride`): peak, RMS, crest
+//! factor and the ISO 2631-1 frequency-weighted measures of acceleration
+//! channels.
 //!
-//! The scenario runs as `emvib run` does (static equilibrium, the road or
-//! excitation of the description), without recordings. Each chosen channel is
-//! taken at its sensor rate (anti-alias filtered and decimated as in a
-//! recording) from `skip` seconds on, and reduced to
+//! The scenario runs through [`crate::sim::run_with`], the code path of
+//! `emvib run` (static equilibrium, initial conditions, the excitation
+//! signal, road, driver and railway operation of the description), without
+//! files: a sink keeps the chosen channels, each at its sensor rate on the
+//! recording time axis (anti-alias filtered, decimated and delay
+//! compensated as in a recording), from `skip` seconds on. Each is reduced to
 //!
-//! - RMS `√((1/N) Σ a²)` and peak `max |a|` ([`crate::signal::metrics`]),
-//! - the weighted RMS `a_w` of ISO 2631-1:1997 eq. 1 with weighting W_k for
-//!   z components and W_d for x and y components (Annex A; axis multipliers
-//!   `k` of §7.2 are not applied), through [`crate::signal::iso2631::weighted_rms`]
-//!   (exact weighting on the DFT bins of the record).
+//! - RMS `√((1/N) Σ a²)`, peak `max |a|` and crest factor peak/RMS
+//!   ([`crate::signal::metrics`]),
+//! - for z components (W_k) and x, y components (W_d) of ISO 2631-1:1997
+//!   Annex A (axis multipliers `k` of §7.2 not applied), on the weighted
+//!   signal `a_w` ([`crate::signal::iso2631::weight_fft`], exact weighting on
+//!   the DFT bins of the record): the weighted RMS (eq. 1), the weighted
+//!   crest factor, the maximum transient vibration value MTVV (eq. 3,
+//!   running RMS with integration time τ = 1 s, the largest value over the
+//!   record) and the vibration dose value VDV `(∫ a_w⁴ dt)^¼` (eq. 5) [m/s^1.75].
 //!
 //! The largest loop-closure error over the run (the gap the rapier impulse
-//! joints leave, [`World::constraint_errors`]) is reported beside.
+//! joints leave, [`crate::world::World::constraint_errors`]) is reported beside.
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::sensor::SensorSet;
-use crate::signal::iso2631::{Weighting, weighted_rms};
+use crate::record::sink::{Artifact, RunEnd, Sink};
+use crate::sensor::Channel;
+use crate::signal::iso2631::{Weighting, mtvv, vdv, weight_fft};
 use crate::signal::metrics;
-use crate::world::World;
 use serde::Serialize;
-use std::sync::Arc;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// Integration time of the running RMS for MTVV [s] (ISO 2631-1 §6.3.1).
+pub const MTVV_TAU_S: f64 = 1.0;
 
 /// Statistics of one channel.
 #[derive(Clone, Debug, Serialize)]
 pub struct ChannelStats {
     pub name: String,
+    pub unit: String,
     pub rate_hz: f64,
     pub samples: usize,
-    /// [m/s²]
+    /// [unit]
     pub rms: f64,
-    /// [m/s²]
+    /// [unit]
     pub peak: f64,
-    /// Weighting applied for `weighted_rms` (`Wk`, `Wd`), if any.
+    /// peak / RMS [1]
+    pub crest_factor: f64,
+    /// Weighting applied for the weighted measures (`Wk`, `Wd`), if any.
     pub weighting: Option<String>,
     /// ISO 2631-1 weighted RMS [m/s²].
     pub weighted_rms: Option<f64>,
+    /// Crest factor of the weighted signal [1].
+    pub weighted_crest_factor: Option<f64>,
+    /// Maximum transient vibration value (τ = 1 s) [m/s²].
+    pub mtvv: Option<f64>,
+    /// Vibration dose value [m/s^1.75].
+    pub vdv: Option<f64>,
 }
 
 /// Result of a ride run.
@@ -51,6 +71,79 @@ pub struct RideReport {
     /// Largest loop-closure error over the run [m or rad] (0 without loops).
     pub max_loop_error: f64,
     pub channels: Vec<ChannelStats>,
+}
+
+/// Keeps the chosen channels' samples from `skip` s on.
+struct Keep {
+    chosen: Vec<bool>,
+    skip: f64,
+    series: Arc<Mutex<Vec<Vec<f64>>>>,
+}
+
+impl Sink for Keep {
+    fn name(&self) -> &'static str {
+        "ride"
+    }
+
+    fn sample(&mut self, c: usize, t: f64, v: f64) -> Result<()> {
+        if self.chosen[c] && t >= self.skip - 1e-12 {
+            if let Ok(mut s) = self.series.lock() {
+                s[c].push(v);
+            }
+        }
+        Ok(())
+    }
+    fn finish(&mut self, _: &RunEnd, _: &mut Vec<Artifact>) -> Result<Vec<PathBuf>> {
+        Ok(Vec::new())
+    }
+}
+
+/// Weighting of a channel by its name: W_k for `.z`, W_d for `.x`/`.y`
+/// components of accelerations (m/s²).
+pub fn weighting_of(ch: &Channel) -> Option<Weighting> {
+    if ch.unit != "m/s²" {
+        None
+    } else if ch.name.ends_with(".z") {
+        Some(Weighting::Wk)
+    } else if ch.name.ends_with(".x") || ch.name.ends_with(".y") {
+        Some(Weighting::Wd)
+    } else {
+        None
+    }
+}
+
+/// The statistics of one record `x` of channel `ch`.
+pub fn stats(ch: &Channel, x: &[f64]) -> std::result::Result<ChannelStats, String> {
+    let bad = |e: crate::signal::SignalError| format!("channel {}: {e}", ch.name);
+    let s = metrics::summary(x).map_err(bad)?;
+    let weighting = weighting_of(ch);
+    let (mut aw_rms, mut aw_cf, mut mt, mut vd) = (None, None, None, None);
+    if let (Some(wt), true) = (weighting, x.len() >= 2) {
+        let aw = weight_fft(x, ch.rate_hz, wt).map_err(bad)?;
+        let r = metrics::rms(&aw).map_err(bad)?;
+        aw_rms = Some(r);
+        aw_cf = Some(if r > 0.0 {
+            metrics::peak(&aw).map_err(bad)? / r
+        } else {
+            0.0
+        });
+        mt = Some(mtvv(&aw, ch.rate_hz, MTVV_TAU_S).map_err(bad)?);
+        vd = Some(vdv(&aw, ch.rate_hz).map_err(bad)?);
+    }
+    Ok(ChannelStats {
+        name: ch.name.clone(),
+        unit: ch.unit.to_string(),
+        rate_hz: ch.rate_hz,
+        samples: x.len(),
+        rms: s.rms,
+        peak: s.peak,
+        crest_factor: if s.rms > 0.0 { s.peak / s.rms } else { 0.0 },
+        weighting: weighting.map(|w| format!("{w:?}")),
+        weighted_rms: aw_rms,
+        weighted_crest_factor: aw_cf,
+        mtvv: mt,
+        vdv: vd,
+    })
 }
 
 /// Runs the scenario of `model` and reduces the chosen channels (all
@@ -72,83 +165,57 @@ pub fn ride(
             ),
         ));
     }
-    let (mut w, _, _) = crate::sim::prepare(model.clone(), equilibrium)?;
-    let mut sensors = SensorSet::new(&w)?;
-    let chosen = select(&w, &sensors, channels)?;
-    let mut series: Vec<Vec<f64>> = vec![Vec::new(); sensors.channels.len()];
-    let delays: Vec<f64> = (0..sensors.channels.len())
-        .map(|c| sensors.delay(c))
-        .collect();
-    let n_steps = (sc.duration / sc.dt).round() as u64;
-    let mut max_loop = loop_error(&w);
-    let t0 = std::time::Instant::now();
-    sensors.sample(&w);
-    for _ in 0..n_steps {
-        w.step()?;
-        max_loop = max_loop.max(loop_error(&w));
-        sensors.sample(&w);
-        let t = w.t;
-        sensors.decimate(|c, v| {
-            if chosen.contains(&c) && t - delays[c] >= skip - 1e-12 {
-                series[c].push(v);
-            }
-        });
+    // The channel list as the run will build it.
+    let w = crate::world::World::new(model.clone())?;
+    let chans = crate::sensor::SensorSet::new(&w)?.channels;
+    drop(w);
+    let chosen = select(&model, &chans, channels)?;
+    let mut mask = vec![false; chans.len()];
+    for &c in &chosen {
+        mask[c] = true;
     }
-    let wall_s = t0.elapsed().as_secs_f64();
+    let series = Arc::new(Mutex::new(vec![Vec::new(); chans.len()]));
+    let keep = Keep {
+        chosen: mask,
+        skip,
+        series: series.clone(),
+    };
+    let opts = crate::sim::RunOptions {
+        equilibrium: Some(equilibrium),
+        quiet: true,
+        loop_error: true,
+        ..Default::default()
+    };
+    let s = crate::sim::run_with(model.clone(), &opts, None, vec![Box::new(keep)])?;
+    if let Some(f) = s.failure {
+        return Err(f);
+    }
+    let series = series
+        .lock()
+        .map_err(|_| Error::simulation(s.sim_time, "ride: sample store poisoned"))?;
     let mut out = Vec::new();
     for &c in &chosen {
-        let ch = &sensors.channels[c];
-        let x = &series[c];
-        let bad = |e: crate::signal::SignalError| {
-            Error::simulation(w.t, format!("channel {}: {e}", ch.name))
-        };
-        let s = metrics::summary(x).map_err(bad)?;
-        let weighting = if ch.name.ends_with(".z") {
-            Some(Weighting::Wk)
-        } else if ch.name.ends_with(".x") || ch.name.ends_with(".y") {
-            Some(Weighting::Wd)
-        } else {
-            None
-        };
-        let aw = match weighting {
-            Some(wt) if x.len() >= 2 => Some(weighted_rms(x, ch.rate_hz, wt).map_err(bad)?),
-            _ => None,
-        };
-        out.push(ChannelStats {
-            name: ch.name.clone(),
-            rate_hz: ch.rate_hz,
-            samples: x.len(),
-            rms: s.rms,
-            peak: s.peak,
-            weighting: weighting.map(|w| format!("{w:?}")),
-            weighted_rms: aw,
-        });
+        out.push(stats(&chans[c], &series[c]).map_err(|e| Error::simulation(s.sim_time, e))?);
     }
     Ok(RideReport {
         model: model.name.clone(),
-        simulated_s: w.t,
+        simulated_s: s.sim_time,
         skipped_s: skip,
-        wall_s,
-        steps: n_steps,
-        max_loop_error: max_loop,
+        wall_s: s.wall_s,
+        steps: s.steps,
+        max_loop_error: s.max_loop_error,
         channels: out,
     })
 }
 
-fn loop_error(w: &World) -> f64 {
-    w.constraint_errors()
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()))
-}
-
-fn select(w: &World, sensors: &SensorSet, names: &[String]) -> Result<Vec<usize>> {
+fn select(model: &Model, chans: &[Channel], names: &[String]) -> Result<Vec<usize>> {
     if names.is_empty() {
-        let v: Vec<usize> = (0..sensors.channels.len())
-            .filter(|&c| sensors.channels[c].unit == "m/s²")
+        let v: Vec<usize> = (0..chans.len())
+            .filter(|&c| chans[c].unit == "m/s²")
             .collect();
         if v.is_empty() {
             return Err(Error::input(
-                &w.model.path,
+                &model.path,
                 "the model has no point_acceleration sensor; add one or name channels with --channels",
             ));
         }
@@ -156,13 +223,13 @@ fn select(w: &World, sensors: &SensorSet, names: &[String]) -> Result<Vec<usize>
     }
     let mut v = Vec::new();
     for n in names {
-        let hits: Vec<usize> = (0..sensors.channels.len())
-            .filter(|&c| &sensors.channels[c].name == n || &sensors.channels[c].sensor == n)
+        let hits: Vec<usize> = (0..chans.len())
+            .filter(|&c| &chans[c].name == n || &chans[c].sensor == n)
             .collect();
         if hits.is_empty() {
-            let all: Vec<String> = sensors.channels.iter().map(|c| c.name.clone()).collect();
+            let all: Vec<String> = chans.iter().map(|c| c.name.clone()).collect();
             return Err(Error::input(
-                &w.model.path,
+                &model.path,
                 format!(
                     "--channels {n}: no sensor channel of that name{}",
                     crate::model::overrides::suggest(n, &all, "sensors")
@@ -172,6 +239,13 @@ fn select(w: &World, sensors: &SensorSet, names: &[String]) -> Result<Vec<usize>
         v.extend(hits);
     }
     Ok(v)
+}
+
+fn opt(v: Option<f64>, w: usize) -> String {
+    match v {
+        Some(x) => format!("{x:>w$.4}"),
+        None => format!("{:>w$}", "-"),
+    }
 }
 
 impl RideReport {
@@ -192,45 +266,52 @@ impl RideReport {
             self.max_loop_error
         );
         s.push_str(&format!(
-            "{:<28} {:>12} {:>12} {:>16}\n",
-            "channel", "peak [m/s²]", "RMS [m/s²]", "weighted RMS"
+            "{:<28} {:>8} {:>10} {:>10} {:>6} {:>4} {:>10} {:>6} {:>10} {:>10}\n",
+            "channel", "unit", "peak", "RMS", "crest", "wt", "a_w RMS", "crest", "MTVV", "VDV"
         ));
         for c in &self.channels {
-            let aw = match (&c.weighting, c.weighted_rms) {
-                (Some(wt), Some(v)) => format!("{v:.4} ({wt})"),
-                _ => "-".into(),
-            };
             s.push_str(&format!(
-                "{:<28} {:>12.4} {:>12.4} {:>16}\n",
-                c.name, c.peak, c.rms, aw
+                "{:<28} {:>8} {:>10.4} {:>10.4} {:>6.2} {:>4} {} {} {} {}\n",
+                c.name,
+                c.unit,
+                c.peak,
+                c.rms,
+                c.crest_factor,
+                c.weighting.clone().unwrap_or_else(|| "-".into()),
+                opt(c.weighted_rms, 10),
+                match c.weighted_crest_factor {
+                    Some(x) => format!("{x:>6.2}"),
+                    None => format!("{:>6}", "-"),
+                },
+                opt(c.mtvv, 10),
+                opt(c.vdv, 10),
             ));
         }
+        s.push_str("a_w RMS, MTVV [m/s²] (τ = 1 s) and VDV [m/s^1.75] per ISO 2631-1 (W_k for z, W_d for x and y; no axis multipliers)\n");
         s
     }
 
-    /// CSV with a provenance header.
-    pub fn csv(&self, provenance: &[String]) -> String {
-        let mut s = String::new();
-        for l in provenance {
-            s.push_str(&format!("# {l}\n"));
-        }
-        s.push_str(&format!(
-            "# simulated_s {} skipped_s {} max_loop_error {:e}\n",
-            self.simulated_s, self.skipped_s, self.max_loop_error
-        ));
-        s.push_str("channel,rate_hz,samples,peak_m_s2,rms_m_s2,weighting,weighted_rms_m_s2\n");
+    /// CSV: one header row (provenance in the `.meta.json` sidecar).
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "channel,unit,rate_hz,samples,peak,rms,crest_factor,weighting,weighted_rms [m/s²],weighted_crest_factor,mtvv [m/s²],vdv [m/s^1.75]\n",
+        );
+        let o = |v: Option<f64>| v.map(|x| format!("{x:.6e}")).unwrap_or_default();
         for c in &self.channels {
             s.push_str(&format!(
-                "{},{},{},{:.6},{:.6},{},{}\n",
+                "{},{},{},{},{:.6e},{:.6e},{:.6},{},{},{},{},{}\n",
                 c.name,
+                c.unit,
                 c.rate_hz,
                 c.samples,
                 c.peak,
                 c.rms,
+                c.crest_factor,
                 c.weighting.clone().unwrap_or_default(),
-                c.weighted_rms
-                    .map(|v| format!("{v:.6}"))
-                    .unwrap_or_default()
+                o(c.weighted_rms),
+                o(c.weighted_crest_factor),
+                o(c.mtvv),
+                o(c.vdv),
             ));
         }
         s
