@@ -3,7 +3,8 @@
 //! Prints µs per step of the quarter car and of a 50-link multibody chain with
 //! 50 joint springs, the share of the force-element hook layer (evaluate +
 //! apply) against rapier's own step, and the wall time of modal analysis of
-//! a 40-DOF chain and of an FRF with 400 frequencies × 10 outputs.
+//! a 40-DOF chain and of an FRF with 400 frequencies × 10 outputs, and the
+//! cost of the blow-up watchdog per step.
 
 use emvib::linear::{frf, linearize, modal};
 use emvib::world::World;
@@ -68,11 +69,41 @@ fn main() {
     time_steps(&mut w, 2000);
     println!("quarter car: {:.2} µs/step", time_steps(&mut w, 50_000));
 
+    // Blow-up watchdog (`sim::watchdog`): its cost per step against a step.
+    let n = 50_000;
+    let mut dog = emvib::sim::watchdog::Watchdog::new(&w);
+    let t0 = Instant::now();
+    for _ in 0..n {
+        w.step().unwrap();
+        dog.after_step(&mut w).unwrap();
+    }
+    let with = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+    let without = time_steps(&mut w, n);
+    let t0 = Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(dog.after_step(&mut w)).unwrap();
+    }
+    let alone = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+    println!(
+        "quarter car watchdog: {alone:.4} µs per step alone ({:.3} % of a {without:.2} µs step); steps with it {with:.2} µs",
+        100.0 * alone / without
+    );
+
     // 50-link chain with 50 joint springs.
     let m = chain_model(50);
     let mut w = World::new(m.clone()).unwrap();
     time_steps(&mut w, 500);
     let full = time_steps(&mut w, 10_000);
+    let mut dog = emvib::sim::watchdog::Watchdog::new(&w);
+    let t0 = Instant::now();
+    for _ in 0..10_000 {
+        std::hint::black_box(dog.after_step(&mut w)).unwrap();
+    }
+    let alone = t0.elapsed().as_secs_f64() / 10_000.0 * 1e6;
+    println!(
+        "50-link chain watchdog: {alone:.4} µs per step ({:.3} % of a {full:.1} µs step)",
+        100.0 * alone / full
+    );
     let mut forces = emvib::force::Forces::new(w.model.bodies.len());
     let t0 = Instant::now();
     let reps = 10_000;

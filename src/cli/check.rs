@@ -17,6 +17,13 @@ impl CheckCmd {
         {
             let model = load(&m, &[])?;
             check(&model)?;
+            // Everything `run` checks before its first step, too.
+            if let Some(l) = super::checks::like_run(&model)? {
+                println!(
+                    "step: dt = {:.3e} s; stability limit {:.3e} s (mode at {:.1} Hz)",
+                    model.desc.scenario.dt, l.dt_max, l.frequency_hz
+                );
+            }
             Ok(0)
         }
     }

@@ -1,6 +1,6 @@
 //! Output of `emvib frf`: table, CSV, JSON, plot and time-domain verification.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::linear::frf::Frf;
 use crate::linear::{InputQuantity, LinearModel};
 use crate::model::Model;
@@ -131,22 +131,15 @@ pub fn report(
                 lp = lp.series(format!("{name} (time-domain H1)"), f, d);
             }
         }
-        let is_svg = p
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.eq_ignore_ascii_case("svg"))
-            .unwrap_or(false);
-        if let Some(d) = p.parent() {
-            if !d.as_os_str().is_empty() {
-                std::fs::create_dir_all(d).map_err(|e| Error::output(d, e))?;
+        let is_svg = crate::record::output::plot_format(p, "--plot")? == "svg";
+        crate::record::output::write_with(p, |tmp| {
+            if is_svg {
+                lp.write_svg(tmp)
+            } else {
+                lp.write_png(tmp)
             }
-        }
-        let r = if is_svg {
-            lp.write_svg(p)
-        } else {
-            lp.write_png(p)
-        };
-        r.map_err(|e| Error::output(p, e))?;
+            .map_err(|e| e.to_string())
+        })?;
         if !json {
             println!("wrote {}", p.display());
         }
@@ -233,13 +226,12 @@ impl FrfCmd {
             no_equilibrium,
         } = self;
         {
-            if !(fmin > 0.0 && fmax > fmin && points >= 2) {
-                return Err(Error::input(
-                    "--fmin/--fmax/--points",
-                    "need 0 < fmin < fmax and points ≥ 2",
-                ));
-            }
+            super::checks::frf_args(fmin, fmax, points)?;
             let model = load(&m, &[])?;
+            super::checks::outputs(
+                &model,
+                &[(csv.as_deref(), "--csv"), (plot.as_deref(), "--plot")],
+            )?;
             let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
             let lm = linearize(&mut w, std::slice::from_ref(&input), &output)?;
             let freqs = frf::log_grid(fmin, fmax, points);

@@ -31,6 +31,7 @@ impl LinearizeCmd {
         } = self;
         {
             let model = load(&m, &[])?;
+            super::checks::outputs(&model, &[(Some(&out), "--out")])?;
             let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
             let lm = linearize(&mut w, &input, &output)?;
             let s = ss::state_space(&lm);

@@ -1,6 +1,7 @@
 //! Command-line interface (`emvib --help`): one file per subcommand.
 
 pub mod check;
+pub mod checks;
 pub mod frf;
 pub mod linearize;
 pub mod modal;
@@ -9,7 +10,7 @@ pub mod run;
 pub mod sweep;
 pub mod tyre;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::{self, Model};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -21,11 +22,15 @@ use std::sync::Arc;
     name = "emvib",
     version,
     about = "Electro-mechanical vehicle vibration: multibody vehicles (URDF + TOML) on rapier3d-f64, electric drives, road and track excitation, modal and frequency-response analysis.",
-    after_help = "Examples:\n  emvib run models/quarter_car.toml --duration 2 --csv recordings/qc.csv\n  emvib check models/quarter_car.toml\n  emvib modal models/quarter_car.toml --json\n  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg\n  emvib run models/quarter_car.toml --set elements.suspension.stiffness=25e3\n  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61\n\nExit codes: 0 ok, 1 simulation failure, 2 bad input or usage."
+    after_help = "Examples:\n  emvib run models/quarter_car.toml --duration 2 --csv recordings/qc.csv\n  emvib check models/quarter_car.toml\n  emvib modal models/quarter_car.toml --json\n  emvib frf models/quarter_car.toml --input road --output body_acc.z --plot recordings/qc_frf.svg\n  emvib run models/quarter_car.toml --set elements.suspension.stiffness=25e3\n  emvib tyre models/tyres/passenger_205_60R15.tir --fz 3000,4000 --slip -0.3..0.3 --points 61\n\nExit codes: 0 ok, 1 simulation failure or write error, 2 bad input or usage, 130 interrupted (SIGINT, SIGTERM or SIGHUP: the outputs hold everything up to then)."
 )]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Allow runs of more than 1e8 steps or output samples and sweeps of more
+    /// than 1e5 points (refused by default as a likely typo).
+    #[arg(long, global = true)]
+    pub allow_large: bool,
 }
 
 #[derive(clap::Args, Debug, Clone)]
@@ -66,6 +71,7 @@ pub fn load(m: &ModelArgs, extra: &[String]) -> Result<Arc<Model>> {
 
 /// Entry point used by the binary; returns the process exit code.
 pub fn main_with(cli: Cli) -> u8 {
+    checks::set_allow_large(cli.allow_large);
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -88,12 +94,8 @@ fn dispatch(cli: Cli) -> Result<u8> {
     }
 }
 
-/// Writes a text file, creating its folder.
+/// Writes a text file, creating its folder (through a locked
+/// `<name>.partial` renamed when complete, [`crate::record::output`]).
 pub fn write_file(path: &Path, text: &str) -> Result<()> {
-    if let Some(d) = path.parent() {
-        if !d.as_os_str().is_empty() {
-            std::fs::create_dir_all(d).map_err(|e| Error::output(d, e))?;
-        }
-    }
-    std::fs::write(path, text).map_err(|e| Error::output(path, e))
+    crate::record::output::write_text(path, text)
 }

@@ -31,6 +31,7 @@ impl ModalCmd {
         } = self;
         {
             let model = load(&m, &[])?;
+            super::checks::outputs(&model, &[(out.as_deref(), "--out")])?;
             let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
             let lm = linearize(&mut w, &[], &[])?;
             let res = modal::modal(&w, &lm);

@@ -39,11 +39,10 @@ impl RideCmd {
             no_equilibrium,
         } = self;
         {
-            let extra: Vec<String> = duration
-                .map(|d| format!("scenario.duration={d}"))
-                .into_iter()
-                .collect();
+            let extra = super::checks::run_flags(duration, None)?;
             let model = load(&m, &extra)?;
+            super::checks::run_size(&model)?;
+            super::checks::outputs(&model, &[(csv.as_deref(), "--csv")])?;
             let r = crate::sim::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
             if json {
                 println!(

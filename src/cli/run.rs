@@ -4,8 +4,6 @@ use super::{ModelArgs, load};
 use crate::error::Result;
 use crate::sim::{self, RunOptions};
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Run the model's scenario and record sensors (rerun .rrd, CSV).
 #[derive(clap::Args, Debug)]
@@ -49,22 +47,15 @@ impl RunCmd {
             quiet,
         } = self;
         {
-            let mut extra = Vec::new();
-            if let Some(d) = duration {
-                extra.push(format!("scenario.duration={d}"));
-            }
-            if let Some(d) = dt {
-                extra.push(format!("scenario.dt={d}"));
-            }
+            let extra = super::checks::run_flags(duration, dt)?;
             let model = load(&m, &extra)?;
+            super::checks::run_size(&model)?;
             for w in &model.warnings {
                 eprintln!("warning: {w}");
             }
             let out =
                 out.unwrap_or_else(|| PathBuf::from(format!("recordings/{}.rrd", model.name)));
-            let stop = Arc::new(AtomicBool::new(false));
-            let s2 = stop.clone();
-            let _ = ctrlc::set_handler(move || s2.store(true, Ordering::Relaxed));
+            let stop = crate::sim::interrupt::install();
             let opts = RunOptions {
                 rrd: Some(out),
                 csv,
@@ -109,7 +100,11 @@ impl RunCmd {
                 eprintln!("error: {f}");
                 return Ok(1);
             }
-            Ok(if s.interrupted { 1 } else { 0 })
+            Ok(if s.interrupted {
+                super::checks::interrupted(&s)
+            } else {
+                0
+            })
         }
     }
 }

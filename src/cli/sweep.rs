@@ -3,8 +3,6 @@
 use crate::error::{Error, Result};
 use crate::sweep;
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Run a parameter sweep (TOML sweep file) and write one results table.
 #[derive(clap::Args, Debug)]
@@ -109,9 +107,7 @@ impl SweepCmd {
             );
             return Ok(0);
         }
-        let stop = Arc::new(AtomicBool::new(false));
-        let s2 = stop.clone();
-        let _ = ctrlc::set_handler(move || s2.store(true, Ordering::Relaxed));
+        let stop = crate::sim::interrupt::install();
         if let Some(task) = self.case {
             let which = sweep::task_cases(&plan, task, self.chunk)?;
             let r = sweep::run_cases(&plan, &which, 1, self.force, false, stop)?;
@@ -119,8 +115,11 @@ impl SweepCmd {
                 eprintln!("case {n} failed: {e}");
             }
             if r.interrupted {
-                eprintln!("interrupted: unfinished cases are not recorded");
-                return Ok(1);
+                eprintln!(
+                    "interrupted by {}: unfinished cases are not recorded",
+                    crate::sim::interrupt::received().unwrap_or("a signal")
+                );
+                return Ok(crate::sim::interrupt::EXIT_INTERRUPTED);
             }
             if !self.quiet {
                 println!(
@@ -145,10 +144,11 @@ impl SweepCmd {
         }
         if r.interrupted {
             eprintln!(
-                "interrupted: {} case(s) finished are kept; run the sweep again to continue",
+                "interrupted by {}: {} case(s) finished are kept; run the sweep again to continue",
+                crate::sim::interrupt::received().unwrap_or("a signal"),
                 r.ran
             );
-            return Ok(1);
+            return Ok(crate::sim::interrupt::EXIT_INTERRUPTED);
         }
         let results = sweep::table::gather(&plan);
         let (csv, arrow) = sweep::table::write(&plan, &results)?;

@@ -25,6 +25,8 @@ pub fn run(a: &TyreArgs) -> Result<u8> {
     let mf = Mf52Longitudinal::from_tir(&tir).map_err(|e| Error::input(a.tir, e.to_string()))?;
     let spec = RigSpec::parse(a.fz, a.slip, a.points)
         .map_err(|e| Error::input("--fz/--slip/--points", e.to_string()))?;
+    crate::cli::checks::tyre_spec(&spec, mf.nominal_load())?;
+    crate::cli::checks::outputs_of(&[a.tir], &[(a.csv, "--csv"), (a.plot, "--plot")])?;
     let curves = rig::sweep(&mf, &spec);
     if let Some(p) = a.csv {
         crate::cli::write_file(p, &csv_text(a.tir, &curves))?;
@@ -61,22 +63,15 @@ fn write_plot(p: &Path, tir: &Path, curves: &[RigCurve]) -> Result<()> {
             c.fx.clone(),
         );
     }
-    let is_svg = p
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.eq_ignore_ascii_case("svg"))
-        .unwrap_or(false);
-    if let Some(d) = p.parent() {
-        if !d.as_os_str().is_empty() {
-            std::fs::create_dir_all(d).map_err(|e| Error::output(d, e))?;
+    let is_svg = crate::record::output::plot_format(p, "--plot")? == "svg";
+    crate::record::output::write_with(p, |tmp| {
+        if is_svg {
+            lp.write_svg(tmp)
+        } else {
+            lp.write_png(tmp)
         }
-    }
-    let r = if is_svg {
-        lp.write_svg(p)
-    } else {
-        lp.write_png(p)
-    };
-    r.map_err(|e| Error::output(p, e))
+        .map_err(|e| e.to_string())
+    })
 }
 
 fn print_table(path: &Path, mf: &Mf52Longitudinal, curves: &[RigCurve]) {

@@ -115,8 +115,12 @@ fn resolve_at(
             ),
         )
     })?;
-    let base: toml::Table = toml::from_str(&text)
-        .map_err(|e| Error::input(&base_path, e.to_string().trim_end().to_string()))?;
+    let base: toml::Table = toml::from_str(&text).map_err(|e| {
+        Error::input(
+            &base_path,
+            super::validate::excerpt(e.to_string().trim_end()),
+        )
+    })?;
     bases.push(base_path.clone());
     let base_rel = rel.join(Path::new(&ext).parent().unwrap_or(Path::new("")));
     let mut merged = resolve_at(&base_path, base, &base_rel, bases, depth + 1)?;

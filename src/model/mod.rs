@@ -14,6 +14,7 @@ pub mod description;
 pub mod extends;
 pub mod overrides;
 pub mod urdf;
+pub mod validate;
 
 use crate::error::{Error, Result};
 use crate::math::*;
@@ -136,8 +137,10 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
     let mut bases = Vec::new();
     let mut merged = None;
     if let Ok(t) = toml::from_str::<toml::Table>(&text) {
+        validate::no_nan(&t, path, Some(&text))?;
         if extends::extends(&t) {
             let (m, b) = extends::resolve(path, t)?;
+            validate::no_nan(&m, path, None)?;
             merged = Some(m);
             bases = b;
         }
@@ -193,7 +196,7 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Model> {
 
 fn toml_msg(e: &toml::de::Error) -> String {
     // toml's Display already carries "TOML parse error at line L, column C".
-    e.to_string().trim_end().to_string()
+    validate::excerpt(e.to_string().trim_end())
 }
 
 /// Builds the model from a parsed description located at `path`.
@@ -338,6 +341,7 @@ pub fn build(desc: Description, path: &Path) -> Result<Model> {
         warnings,
     };
     model.validate_scenario()?;
+    validate::model(&model)?;
     Ok(model)
 }
 

@@ -14,6 +14,12 @@ use crate::error::{Error, Result};
 /// Top-level tables whose keys are names chosen by the model's author.
 const USER_MAPS: [&str; 5] = ["elements", "sensors", "inputs", "loops", "switches"];
 
+/// Top-level tables of the description that a model may leave out.
+const OPTIONAL_TABLES: [&str; 10] = [
+    "elements", "sensors", "inputs", "loops", "road", "railway", "analysis", "driver", "drive",
+    "switches",
+];
+
 /// One parsed override.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
@@ -49,7 +55,43 @@ pub fn parse(s: &str) -> Result<Override> {
         Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.clone())),
         Err(_) => toml::Value::String(raw.clone()),
     };
-    Ok(Override { path, raw, value })
+    let o = Override { path, raw, value };
+    if let Some((k, v)) = super::validate::find_non_finite(&o.value, "") {
+        let at = if k.is_empty() {
+            String::new()
+        } else {
+            format!(" (at {k})")
+        };
+        let what = if v.is_nan() {
+            "nan is not a number".to_string()
+        } else {
+            format!("{v} is not a finite number")
+        };
+        return Err(Error::input(
+            "--set",
+            format!(
+                "{}={}: {what}{at}; give a finite value",
+                o.key(),
+                super::validate::excerpt(&o.raw)
+            ),
+        ));
+    }
+    Ok(o)
+}
+
+/// The kind of value the model has at a key, when a new value cannot take its place.
+fn kind_clash(old: &toml::Value, new: &toml::Value) -> Option<&'static str> {
+    use toml::Value as V;
+    match (old, new) {
+        (V::Float(_) | V::Integer(_), V::Float(_) | V::Integer(_)) => None,
+        (V::Float(_) | V::Integer(_), _) => Some("a number"),
+        (V::Boolean(_), V::Boolean(_)) => None,
+        (V::Boolean(_), _) => Some("true or false"),
+        (V::Array(_), V::Array(_)) => None,
+        (V::Array(_), _) => Some("an array"),
+        (V::String(_), V::Integer(_) | V::Float(_) | V::Boolean(_)) => Some("a string"),
+        _ => None,
+    }
 }
 
 /// Applies overrides in order. Returns, for each, whether the key already existed.
@@ -66,6 +108,17 @@ pub fn apply(root: &mut toml::Table, sets: &[Override]) -> Result<Vec<bool>> {
             let named_map = depth == 1 && USER_MAPS.contains(&o.path[0].as_str());
             if !table.contains_key(seg) && !named_map && depth > 0 {
                 table.insert(seg.clone(), toml::Value::Table(toml::Table::new()));
+            }
+            if depth == 0 && !table.contains_key(seg) && OPTIONAL_TABLES.contains(&seg.as_str()) {
+                return Err(Error::input(
+                    "--set",
+                    format!(
+                        "{}: the model has no [{seg}] table, and --set only changes what a description has; add the table to the description (or to a file that extends it) first, e.g. the lines \"[{seg}]\" and \"{} = {}\"",
+                        o.key(),
+                        o.path[1..].join("."),
+                        super::validate::excerpt(&o.raw)
+                    ),
+                ));
             }
             match table.get_mut(seg) {
                 Some(toml::Value::Table(t)) => table = t,
@@ -93,6 +146,19 @@ pub fn apply(root: &mut toml::Table, sets: &[Override]) -> Result<Vec<bool>> {
             }
         }
         let last = o.path.last().expect("non-empty path");
+        if let Some(old) = table.get(last) {
+            if let Some(want) = kind_clash(old, &o.value) {
+                return Err(Error::input(
+                    "--set",
+                    format!(
+                        "{}={}: the model's value there is {want} ({}); give {want}",
+                        o.key(),
+                        super::validate::excerpt(&o.raw),
+                        super::validate::excerpt(&old.to_string())
+                    ),
+                ));
+            }
+        }
         existed.push(table.contains_key(last));
         table.insert(last.clone(), o.value.clone());
     }

@@ -2,6 +2,7 @@
 
 pub mod csv;
 pub mod modes;
+pub mod output;
 pub mod plot;
 pub mod rerun_out;
 pub mod spectrogram;

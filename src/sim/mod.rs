@@ -1,7 +1,9 @@
 //! Running a scenario: world set-up (equilibrium, initial conditions, step
 //! check), the fixed-step loop with sensors and outputs, and its summary.
 
+pub mod interrupt;
 pub mod ride;
+pub mod watchdog;
 
 use crate::error::{Error, Result};
 use crate::linear::{linearize, modal};
@@ -123,10 +125,13 @@ pub fn prepare(
     let eq = if equilibrium {
         let r = w.solve_equilibrium(50);
         if !r.converged {
+            let culprit = watchdog::largest_element_on_dof(&w, &r.worst_dof)
+                .map(|e| format!(", where the largest force comes from {e}"))
+                .unwrap_or_default();
             return Err(Error::simulation(
                 0.0,
                 format!(
-                    "static equilibrium not found after {} iterations: residual {:.3e} on '{}'; check supports and preloads, or start from the URDF pose with --no-equilibrium",
+                    "static equilibrium not found after {} iterations: residual {:.3e} on '{}'{culprit}; check supports and preloads (a very stiff element also stalls the solver), or start from the URDF pose with --no-equilibrium, where the step check then tells whether dt suits that stiffness",
                     r.iterations, r.residual, r.worst_dof
                 ),
             ));
@@ -273,6 +278,15 @@ pub fn run(
 ) -> Result<RunSummary> {
     let sc = model.desc.scenario.clone();
     let equilibrium = opts.equilibrium.unwrap_or(sc.equilibrium);
+    // Outputs never overwrite an input or each other (exit 2 before any work).
+    let mut claimed = crate::record::output::OutputSet::for_model(&model);
+    claimed.claim_all(&[
+        (opts.rrd.as_deref(), "--out"),
+        (opts.csv.as_deref(), "--csv"),
+    ])?;
+    if let Some(d) = &opts.plots {
+        claimed.claim_dir(d, "--plots")?;
+    }
     let (mut w, eq, limit) = prepare(model.clone(), equilibrium)?;
     let mut sensors = SensorSet::new(&w)?;
     let mut provenance = model.provenance.lines();
@@ -342,6 +356,9 @@ pub fn run(
                 .map(|&c| sensors.channels[c].name.clone())
                 .collect();
             let path = path_for_rate(p, r, sc.output_rate_hz);
+            if path != *p {
+                claimed.claim(&path, "--csv (the file of another rate)")?;
+            }
             let fi = csvs.len();
             for (k, &c) in cols.iter().enumerate() {
                 csv_of[c] = (fi, k);
@@ -399,6 +416,7 @@ pub fn run(
         r.log_poses(&model, w.t, w.body_states())?;
     }
     sensors.sample(&w);
+    let mut dog = watchdog::Watchdog::new(&w).with_step_check(limit.as_ref());
     for step in 0..n_steps {
         if stop
             .as_ref()
@@ -414,7 +432,7 @@ pub fn run(
             w.input_rates[sig.input] = d;
             w.update_excitation();
         }
-        if let Err(e) = w.step() {
+        if let Err(e) = w.step().and_then(|_| dog.after_step(&mut w)) {
             failure = Some(e);
             break;
         }
@@ -475,6 +493,14 @@ pub fn run(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    if let (Some(m), None) = (&dog.step_warning, &failure) {
+        if !opts.quiet {
+            eprintln!("warning: {m}");
+        }
+        if let Some(r) = &rrd {
+            let _ = r.log_text("warnings/step_check", m);
+        }
+    }
     let wall_s = t0.elapsed().as_secs_f64();
     // Maps of what was recorded (also after a failure: up to that moment).
     if let Some(dir) = &opts.plots {
@@ -513,14 +539,23 @@ pub fn run(
             }
         }
     }
+    // Every output is closed, also when one of them fails.
+    let mut close_err = None;
     if let Some(r) = rrd.take() {
         if let Some(f) = &failure {
             let _ = r.log_text("failure", &f.to_string());
         }
-        r.finish()?;
+        if let Err(e) = r.finish() {
+            close_err.get_or_insert(e);
+        }
     }
     for c in csvs {
-        c.finish()?;
+        if let Err(e) = c.finish() {
+            close_err.get_or_insert(e);
+        }
+    }
+    if let Some(e) = close_err {
+        failure.get_or_insert(e);
     }
     Ok(RunSummary {
         steps,

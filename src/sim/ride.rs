@@ -72,7 +72,7 @@ pub fn ride(
             ),
         ));
     }
-    let (mut w, _, _) = crate::sim::prepare(model.clone(), equilibrium)?;
+    let (mut w, _, limit) = crate::sim::prepare(model.clone(), equilibrium)?;
     let mut sensors = SensorSet::new(&w)?;
     let chosen = select(&w, &sensors, channels)?;
     let mut series: Vec<Vec<f64>> = vec![Vec::new(); sensors.channels.len()];
@@ -83,8 +83,10 @@ pub fn ride(
     let mut max_loop = loop_error(&w);
     let t0 = std::time::Instant::now();
     sensors.sample(&w);
+    let mut dog = crate::sim::watchdog::Watchdog::new(&w).with_step_check(limit.as_ref());
     for _ in 0..n_steps {
         w.step()?;
+        dog.after_step(&mut w)?;
         max_loop = max_loop.max(loop_error(&w));
         sensors.sample(&w);
         let t = w.t;

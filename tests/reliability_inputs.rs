@@ -1,0 +1,441 @@
+//! No unchecked value reaches the solver: non-finite and out-of-range
+//! numbers, bands above the Nyquist rate, oversized sweeps and runs are
+//! refused with exit 2 and a message naming the file or flag and the key; a
+//! run that blows up after the start stops with exit 1 naming time, body and
+//! element; `check` refuses what `run` refuses; the watchdog never trips on
+//! a shipped model.
+
+mod common;
+use common::*;
+use std::process::Command;
+use std::sync::Arc;
+
+fn emvib(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_emvib"))
+        .args(args)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!text.contains("panicked"), "panic: {text}");
+    (out.status.code().unwrap_or(-1), text)
+}
+
+fn expect(args: &[&str], code: i32, needles: &[&str]) -> String {
+    let (c, text) = emvib(args);
+    println!("{args:?}: exit {c}: {text}");
+    assert_eq!(c, code, "{args:?}: {text}");
+    for n in needles {
+        assert!(text.contains(n), "'{n}' not in: {text}");
+    }
+    text
+}
+
+#[test]
+fn non_finite_and_oversized_values_are_refused() {
+    let qc = repo("models/quarter_car.toml");
+    let q = qc.to_str().unwrap();
+    let tir = repo("models/tyres/passenger_205_60R15.tir");
+    let t = tir.to_str().unwrap();
+    let d = tmpdir("inputs");
+    let out = d.join("x.rrd");
+    let o = out.to_str().unwrap();
+    expect(
+        &["run", q, "--duration", "nan", "--out", o],
+        2,
+        &["--duration", "NaN"],
+    );
+    expect(
+        &["run", q, "--duration", "1e18", "--out", o],
+        2,
+        &["--allow-large", "steps"],
+    );
+    expect(&["run", q, "--dt", "-1", "--out", o], 2, &["--dt"]);
+    expect(
+        &[
+            "run",
+            q,
+            "--set",
+            "scenario.excitation.signal.amplitude=nan",
+            "--out",
+            o,
+        ],
+        2,
+        &["scenario.excitation.signal.amplitude"],
+    );
+    for f in ["inf", "1e12"] {
+        let set = format!(
+            "scenario.excitation.signal={{ type = \"random\", rms = 0.001, f_low_hz = 0.5, f_high_hz = {f} }}"
+        );
+        expect(&["run", q, "--set", &set, "--out", o], 2, &["f_high_hz"]);
+    }
+    expect(
+        &[
+            "frf",
+            q,
+            "--input",
+            "road",
+            "--output",
+            "body_acc.z",
+            "--points",
+            "100000000",
+        ],
+        2,
+        &["--points", "--allow-large"],
+    );
+    expect(
+        &[
+            "tyre",
+            t,
+            "--fz",
+            "4000",
+            "--slip",
+            "-0.1..0.1",
+            "--points",
+            "100000000",
+        ],
+        2,
+        &["--points", "--allow-large"],
+    );
+    expect(
+        &["tyre", t, "--fz", "1e300", "--slip", "-0.1..0.1"],
+        2,
+        &["--fz", "1e300"],
+    );
+    expect(
+        &[
+            "frf",
+            q,
+            "--input",
+            "road",
+            "--output",
+            "body_acc.z",
+            "--fmax",
+            "inf",
+        ],
+        2,
+        &["--fmax"],
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn set_errors_name_the_key() {
+    let q = repo("models/quarter_car.toml");
+    let q = q.to_str().unwrap();
+    expect(
+        &["check", q, "--set", "elements.tyre.stiffness=abc"],
+        2,
+        &["elements.tyre.stiffness", "abc"],
+    );
+    expect(
+        &["check", q, "--set", "elements.tyre.stiffness=[1,2]"],
+        2,
+        &["elements.tyre.stiffness"],
+    );
+    expect(
+        &["check", q, "--set", "elements.tyre.stiffness=nan"],
+        2,
+        &["elements.tyre.stiffness", "finite"],
+    );
+    // A table the model lacks is named, with the lines that add it.
+    expect(
+        &["check", q, "--set", "switches.road=false"],
+        2,
+        &["no [switches] table", "add", "road = false"],
+    );
+    expect(
+        &["check", q, "--set", "railway.x=1"],
+        2,
+        &["[railway]", "add"],
+    );
+    // On a model with [switches], a switch the model lacks is named.
+    let six = repo("models/six_by_six.toml");
+    expect(
+        &["check", six.to_str().unwrap(), "--set", "switches.nothing=false"],
+        2,
+        &["nothing"],
+    );
+}
+
+#[test]
+fn type_errors_after_extends_name_the_key() {
+    // A description extending the quarter car: the kind of value is checked
+    // against the merged model, and a wrong one names the key.
+    let d = tmpdir("ext_types");
+    let base = repo("models/quarter_car.toml");
+    let ext = d.join("ext.toml");
+    std::fs::write(
+        &ext,
+        format!(
+            "extends = \"{}\"\n[scenario]\nduration = 0.01\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    let e = ext.to_str().unwrap();
+    expect(&["check", e], 0, &[]);
+    for v in ["abc", "[1,2]", "true", "{ a = 1 }"] {
+        expect(
+            &["check", e, "--set", &format!("elements.tyre.stiffness={v}")],
+            2,
+            &["elements.tyre.stiffness"],
+        );
+    }
+    expect(
+        &["check", e, "--set", "scenario.dt=abc"],
+        2,
+        &["scenario.dt"],
+    );
+    // In the extending file itself, the message points at the line.
+    std::fs::write(
+        &ext,
+        format!(
+            "extends = \"{}\"\n[scenario]\nduration = 0.01\n[elements.tyre]\nstiffness = nan\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    expect(&["check", e], 2, &["elements.tyre.stiffness", "line 5"]);
+}
+
+#[test]
+fn a_run_that_blows_up_stops_with_exit_1_naming_body_and_element() {
+    let q = repo("models/quarter_car.toml");
+    let d = tmpdir("blowup");
+    let rrd = d.join("b.rrd");
+    let csv = d.join("b.csv");
+    let text = expect(
+        &[
+            "run",
+            q.to_str().unwrap(),
+            "--no-equilibrium",
+            "--duration",
+            "0.5",
+            "--quiet",
+            "--set",
+            "elements.tyre.stiffness=1e15",
+            "--set",
+            "elements.tyre.radius=0.29",
+            "--out",
+            rrd.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+        ],
+        1,
+        &["blew up", "body '", "element '", "t = "],
+    );
+    assert!(!text.contains("806"));
+    // The recording is still valid and holds the failure.
+    let f = std::io::BufReader::new(std::fs::File::open(&rrd).unwrap());
+    let n = rerun::external::re_log_encoding::DecoderApp::decode_eager(f)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .count();
+    assert!(n > 0);
+    assert!(std::fs::read_to_string(&csv).unwrap().lines().count() > 10);
+    // A road amplitude of 1e6 m does not "succeed" either.
+    expect(
+        &[
+            "run",
+            q.to_str().unwrap(),
+            "--duration",
+            "0.5",
+            "--quiet",
+            "--set",
+            "scenario.excitation.signal.amplitude=1e6",
+            "--out",
+            rrd.to_str().unwrap(),
+        ],
+        1,
+        &["blew up"],
+    );
+}
+
+#[test]
+fn equilibrium_failure_names_the_element_and_the_way_out() {
+    let q = repo("models/quarter_car.toml");
+    let d = tmpdir("eq");
+    let out = d.join("eq.rrd");
+    for cmd in ["run", "modal"] {
+        let mut args = vec![
+            cmd,
+            q.to_str().unwrap(),
+            "--set",
+            "elements.tyre.stiffness=1e11",
+        ];
+        if cmd == "run" {
+            args.extend(["--quiet", "--out", out.to_str().unwrap()]);
+        }
+        let (c, text) = emvib(&args);
+        println!("{cmd}: exit {c}: {text}");
+        assert_eq!(c, 1, "{text}");
+        assert!(
+            text.contains("equilibrium not found")
+                && text.contains("--no-equilibrium")
+                && text.contains("element 'tyre'"),
+            "{text}"
+        );
+    }
+    assert!(!out.exists());
+}
+
+#[test]
+fn check_refuses_what_run_refuses() {
+    let bad_origin = r#"<robot name="m"><link name="world"/>
+<link name="mass"><inertial><origin xyz="0 0 0"/><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<joint name="slide" type="prismatic"><parent link="world"/><child link="mass"/><origin xyz="1e308 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let massless = r#"<robot name="m"><link name="world"/>
+<link name="arm"/>
+<link name="mass"><inertial><origin xyz="0 0 0"/><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<joint name="slide" type="prismatic"><parent link="world"/><child link="arm"/><origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="hinge" type="revolute"><parent link="arm"/><child link="mass"/><origin xyz="0 0 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let toml = format!(
+        "[model]\nname = \"m\"\nurdf = \"model.urdf\"\nroot = \"fixed\"\ngravity = [0.0, 0.0, -9.81]\n[elements.spring]\ntype = \"joint_spring\"\njoint = \"slide\"\nstiffness = 1000.0\ndamping = 1.0\npreload = 19.62\n[sensors.z]\ntype = \"joint_position\"\njoint = \"slide\"\n{}",
+        scenario(0.01, 1e-4, 1000.0, false)
+    );
+    for (tag, urdf) in [("origin", bad_origin), ("massless", massless)] {
+        let p = write_model(tag, urdf, &toml);
+        let out = p.with_file_name("o.rrd");
+        let (rc, rt) = emvib(&[
+            "run",
+            p.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let (cc, ct) = emvib(&["check", p.to_str().unwrap()]);
+        println!("{tag}: run exit {rc}: {rt}\ncheck exit {cc}: {ct}");
+        assert_ne!(rc, 0, "{tag}: run accepted it");
+        assert_eq!(cc, rc, "{tag}: check and run disagree");
+    }
+}
+
+#[test]
+fn huge_lines_are_not_repeated_in_errors() {
+    let d = tmpdir("huge");
+    let big: String = (0..200_000).map(|i| format!("{i}.0, ")).collect();
+    let text = std::fs::read_to_string(repo("models/quarter_car.toml"))
+        .unwrap()
+        .replace("../urdf/", &format!("{}/urdf/", repo("").display()))
+        .replace(
+            "gravity = [0.0, 0.0, -9.81]",
+            &format!("gravity = [{big} x]"),
+        );
+    let p = d.join("huge.toml");
+    std::fs::write(&p, text).unwrap();
+    let (c, msg) = emvib(&["check", p.to_str().unwrap()]);
+    println!("exit {c}, message of {} bytes", msg.len());
+    assert_eq!(c, 2);
+    assert!(msg.len() < 4000, "{} bytes", msg.len());
+    assert!(msg.contains("huge.toml"));
+}
+
+#[test]
+fn the_watchdog_never_trips_on_a_shipped_model() {
+    let mut tried = 0;
+    for e in std::fs::read_dir(repo("models")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().and_then(|x| x.to_str()) != Some("toml") {
+            continue;
+        }
+        let m = emvib::model::load(&p, &[]).unwrap();
+        let dt = m.desc.scenario.dt;
+        let m = emvib::model::load(&p, &[format!("scenario.duration={}", 256.0 * dt)]).unwrap();
+        let s = emvib::sim::run(Arc::new(m), &emvib::sim::RunOptions::default(), None)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(s.failure.is_none(), "{}: {:?}", p.display(), s.failure);
+        assert_eq!(s.steps, 256, "{}", p.display());
+        tried += 1;
+    }
+    println!("{tried} shipped models ran 256 steps with the watchdog on");
+    assert!(tried >= 10);
+}
+
+/// The quarter car with the wheel 1 cm above the road at the start and a
+/// tyre of `stiffness`: the start has no tyre stiffness; it appears when
+/// the wheel lands.
+fn landing(stiffness: f64) -> Arc<emvib::model::Model> {
+    Arc::new(
+        emvib::model::load(
+            &repo("models/quarter_car.toml"),
+            &[
+                format!("elements.tyre.stiffness={stiffness:e}"),
+                "elements.tyre.radius=0.29".into(),
+                "scenario.equilibrium=false".into(),
+            ],
+        )
+        .unwrap(),
+    )
+}
+
+#[test]
+fn the_step_check_is_repeated_when_a_stiffness_appears() {
+    // ω = √(2e10 / 35 kg) ≈ 2.4e4 rad/s: unstable at dt = 1e-4 s once landed.
+    let (mut w, _, limit) = emvib::sim::prepare(landing(2e10), false).unwrap();
+    assert!(limit.is_some(), "the start (wheel in the air) passes");
+    let mut dog = emvib::sim::watchdog::Watchdog::new(&w).with_step_check(limit.as_ref());
+    dog.repeat_step_check(&mut w);
+    assert!(dog.step_warning.is_none(), "{:?}", dog.step_warning);
+    // Press the wheel 2 cm into the road: the tyre's stiffness acts.
+    let k = w.model.resolve_joint("suspension", "test").unwrap();
+    let mut dq = vec![0.0; w.ndofs];
+    dq[w.joint_dof(k)] = -0.02;
+    w.displace(&dq);
+    let before = w.save_state();
+    let q0: Vec<_> = w.body_states().iter().map(|s| s.pose).collect();
+    dog.repeat_step_check(&mut w);
+    let m = dog.step_warning.clone().expect("the repeated check sees the tyre");
+    println!("{m}");
+    assert!(m.contains("stability limit") && m.contains("reduce dt"), "{m}");
+    // The check leaves the state as it was.
+    let q1: Vec<_> = w.body_states().iter().map(|s| s.pose).collect();
+    assert_eq!(q0, q1);
+    w.restore_state(&before);
+    // The run itself blows up and says what the repeated check found when
+    // it ran before the blow-up; either way it stops with a failure.
+    let s = emvib::sim::run(
+        landing(2e10),
+        &emvib::sim::RunOptions {
+            quiet: true,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    let f = s.failure.expect("a blow-up");
+    println!("{f}");
+    assert!(f.to_string().contains("blew up"), "{f}");
+    assert!(s.steps < 50_000);
+}
+
+#[test]
+fn the_repeated_step_check_does_not_change_the_trajectory() {
+    let m = Arc::new(emvib::model::load(&repo("models/quarter_car.toml"), &[]).unwrap());
+    let (mut a, _, limit) = emvib::sim::prepare(m.clone(), true).unwrap();
+    let (mut b, _, _) = emvib::sim::prepare(m, true).unwrap();
+    let mut dog = emvib::sim::watchdog::Watchdog::new(&b).with_step_check(limit.as_ref());
+    // A push so that the state is not the equilibrium.
+    let mut v = a.velocities();
+    v[0] = 0.3;
+    a.set_velocities(&v);
+    b.set_velocities(&v);
+    for k in 0..2000 {
+        a.step().unwrap();
+        b.step().unwrap();
+        dog.after_step(&mut b).unwrap();
+        if k % 100 == 0 {
+            dog.repeat_step_check(&mut b);
+        }
+    }
+    assert!(dog.rechecks >= 20);
+    let pa: Vec<_> = a.body_states().iter().map(|s| (s.pose, s.linvel)).collect();
+    let pb: Vec<_> = b.body_states().iter().map(|s| (s.pose, s.linvel)).collect();
+    assert_eq!(pa, pb, "the state after 2000 steps differs");
+    assert!(dog.step_warning.is_none());
+}
