@@ -79,6 +79,14 @@ impl LinearizeCmd {
             ));
         }
         let model = load(&m, &[])?;
+        super::checks::outputs(
+            &model,
+            &[
+                (out.as_deref(), "--out"),
+                (mck.as_deref(), "--mck"),
+                (mat.as_deref(), "--mat"),
+            ],
+        )?;
         let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
         let lm = linearize(&mut w, &input, &output)?;
         let s = ss::state_space(&lm);

@@ -38,6 +38,7 @@ impl ModalCmd {
             no_equilibrium,
         } = self;
         let model = load(&m, &[])?;
+        super::checks::outputs(&model, &[(out.as_deref(), "--out")])?;
         let (mut w, _, _) = sim::prepare(model.clone(), !no_equilibrium)?;
         let lm = linearize(&mut w, &[], &[])?;
         let res = modal::modal(&w, &lm);
@@ -94,7 +95,7 @@ pub fn modes_json(w: &mut crate::world::World, res: &modal::ModalResult) -> serd
         w.restore_state(&saved);
         out
     };
-    let one = |m: &modal::Mode, motion: &mut dyn FnMut(&[f64]) -> Vec<([f64; 3], [f64; 3])>| {
+    let one = |m: &modal::Mode, motion: &mut dyn FnMut(&[f64]) -> BodyMotion| {
         let mut v = serde_json::to_value(m).unwrap_or_default();
         let re: Vec<f64> = m.shape.iter().map(|c| c.re).collect();
         let im: Vec<f64> = m.shape.iter().map(|c| c.im).collect();
@@ -144,6 +145,9 @@ pub fn modes_json(w: &mut crate::world::World, res: &modal::ModalResult) -> serd
         "rigid_body_modes": rigid,
     })
 }
+
+/// Translation and rotation vector of every body for one shape.
+type BodyMotion = Vec<([f64; 3], [f64; 3])>;
 
 fn print_modes(res: &modal::ModalResult) {
     println!(

@@ -18,13 +18,18 @@ pub struct RideCmd {
     #[command(flatten)]
     pub m: ModelArgs,
     /// Simulated duration [s] (overrides scenario.duration).
-    #[arg(long, value_name = "S")]
+    #[arg(long, allow_negative_numbers = true, value_name = "S")]
     pub duration: Option<f64>,
     /// Channels or sensors, comma separated (default: every acceleration channel).
     #[arg(long, value_delimiter = ',')]
     pub channels: Vec<String>,
     /// Leave the first S seconds [s] out of the statistics.
-    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 0.0,
+        value_name = "S"
+    )]
     pub skip: f64,
     /// Also write the table as CSV (one header row; provenance in FILE.meta.json).
     #[arg(long, value_name = "FILE.csv")]
@@ -48,11 +53,17 @@ impl RideCmd {
             json,
             no_equilibrium,
         } = self;
-        let extra: Vec<String> = duration
-            .map(|d| format!("scenario.duration={d}"))
-            .into_iter()
-            .collect();
+        let extra = super::checks::run_flags(duration, None)?;
         let model = load(&m, &extra)?;
+        super::checks::run_size(&model)?;
+        let csv_meta = csv.as_deref().map(crate::record::csv::meta_path);
+        super::checks::outputs(
+            &model,
+            &[
+                (csv.as_deref(), "--csv"),
+                (csv_meta.as_deref(), "--csv (its .meta.json)"),
+            ],
+        )?;
         let r = crate::sim::ride::ride(model.clone(), &channels, skip, !no_equilibrium)?;
         if json {
             println!(

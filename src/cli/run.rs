@@ -4,8 +4,6 @@ use super::{ModelArgs, load};
 use crate::error::{Error, Result};
 use crate::sim::{self, RunOptions};
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Run the model's scenario and record sensors (rerun .rrd, CSV).
 #[derive(clap::Args, Debug)]
@@ -24,10 +22,10 @@ pub struct RunCmd {
     #[command(flatten)]
     pub m: ModelArgs,
     /// Simulated duration [s] (overrides scenario.duration).
-    #[arg(long, value_name = "S")]
+    #[arg(long, allow_negative_numbers = true, value_name = "S")]
     pub duration: Option<f64>,
     /// Step [s] (overrides scenario.dt).
-    #[arg(long, value_name = "S")]
+    #[arg(long, allow_negative_numbers = true, value_name = "S")]
     pub dt: Option<f64>,
     /// Output rate of a sensor [Hz], NAME=HZ, or '*=HZ' for every sensor
     /// (repeatable; sets sensors.NAME.rate_hz, which must divide 1/dt).
@@ -102,22 +100,15 @@ impl RunCmd {
             no_equilibrium,
             quiet,
         } = self;
-        let mut extra = Vec::new();
-        if let Some(d) = duration {
-            extra.push(format!("scenario.duration={d}"));
-        }
-        if let Some(d) = dt {
-            extra.push(format!("scenario.dt={d}"));
-        }
+        let mut extra = super::checks::run_flags(duration, dt)?;
         extra.extend(rate_sets(&m, &rates)?);
         let model = load(&m, &extra)?;
+        super::checks::run_size(&model)?;
         for w in &model.warnings {
             eprintln!("warning: {w}");
         }
         let out = out.unwrap_or_else(|| default_recording(&model));
-        let stop = Arc::new(AtomicBool::new(false));
-        let s2 = stop.clone();
-        let _ = ctrlc::set_handler(move || s2.store(true, Ordering::Relaxed));
+        let stop = crate::sim::interrupt::install();
         let opts = RunOptions {
             rrd: Some(out),
             csv,
@@ -169,6 +160,10 @@ impl RunCmd {
             eprintln!("error: {f}");
             return Ok(1);
         }
-        Ok(if s.interrupted { 1 } else { 0 })
+        Ok(if s.interrupted {
+            super::checks::interrupted(&s)
+        } else {
+            0
+        })
     }
 }

@@ -8,9 +8,13 @@
 //! beside it. Provenance (emvib version, file hashes, overrides, seed, dt),
 //! the files and, per channel, unit, rate and filter go to the sidecar
 //! `<stem>.meta.json`. Rows are written as they are produced and flushed in
-//! blocks, so an interrupted run leaves a valid file of complete rows.
+//! blocks, so an interrupted run leaves a valid file of complete rows. Each
+//! file is an [`OutputFile`]: written as `<name>.partial` under a lock and
+//! renamed when closed; a failed write (full disk) cuts it back to the last
+//! complete row.
 
 use crate::error::{Error, Result};
+use crate::record::output::OutputFile;
 use crate::record::sink::{Artifact, RunEnd, Sink};
 use crate::sensor::Channel;
 use std::io::Write;
@@ -19,7 +23,7 @@ use std::path::{Path, PathBuf};
 /// One CSV file: the channels of one rate.
 pub struct CsvWriter {
     path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    out: OutputFile,
     columns: Vec<usize>,
     row: Vec<f64>,
     filled: usize,
@@ -35,15 +39,6 @@ impl CsvWriter {
     /// Creates the file with its header row `time_s,<names>`.
     /// `columns` are the channel indices this file holds, in order.
     pub fn create(path: &Path, names: &[String], columns: Vec<usize>) -> Result<Self> {
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
-            }
-        }
-        let f = std::fs::File::create(path).map_err(|e| Error::output(path, e))?;
-        let mut out = std::io::BufWriter::new(f);
-        let io = |e: std::io::Error| Error::output(path, e);
-        write!(out, "time_s").map_err(io)?;
         for n in names {
             if n.contains(',') || n.contains('"') {
                 return Err(Error::output(
@@ -51,10 +46,15 @@ impl CsvWriter {
                     format!("channel name '{n}' holds a comma or quote; rename the sensor"),
                 ));
             }
+        }
+        let mut out = OutputFile::create(path)?;
+        let io = |e: std::io::Error| Error::output(path, e);
+        write!(out, "time_s").map_err(io)?;
+        for n in names {
             write!(out, ",{n}").map_err(io)?;
         }
         writeln!(out).map_err(io)?;
-        out.flush().map_err(io)?;
+        out.flush_records()?;
         let n = columns.len();
         Ok(CsvWriter {
             path: path.to_path_buf(),
@@ -88,14 +88,23 @@ impl CsvWriter {
             self.filled = 0;
             self.rows += 1;
             if self.rows % 1000 == 0 {
-                self.out.flush().map_err(io)?;
+                self.out.flush_records()?;
             }
         }
         Ok(())
     }
 
-    pub fn finish(mut self) -> Result<()> {
-        self.out.flush().map_err(|e| Error::output(&self.path, e))
+    /// Writes the last rows and renames the file to its name; after a
+    /// write error, keeps the complete rows written before it.
+    pub fn finish(self) -> Result<()> {
+        let mut out = self.out;
+        match out.flush_records() {
+            Ok(()) => out.commit().map(|_| ()),
+            Err(e) => {
+                out.commit_written()?;
+                Err(e)
+            }
+        }
     }
 }
 
@@ -196,7 +205,7 @@ impl CsvSink {
 
 fn write_json(p: &Path, v: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(v).unwrap_or_default();
-    std::fs::write(p, text + "\n").map_err(|e| Error::output(p, e))
+    crate::record::output::write_text(p, &(text + "\n"))
 }
 
 impl Sink for CsvSink {
@@ -218,9 +227,13 @@ impl Sink for CsvSink {
         }
         self.done = true;
         let mut out = Vec::new();
+        // Every file is closed, also when one of them fails.
+        let mut first_err = None;
         for f in self.files.drain(..) {
             out.push(f.path.clone());
-            f.finish()?;
+            if let Err(e) = f.finish() {
+                first_err.get_or_insert(e);
+            }
         }
         if let Some(o) = self.meta.as_object_mut() {
             o.insert(
@@ -229,11 +242,15 @@ impl Sink for CsvSink {
                     "t_s": end.t,
                     "interrupted": end.interrupted,
                     "failure": end.failure,
+                    "warnings": end.warnings,
                 }),
             );
         }
         write_json(&self.meta_path, &self.meta)?;
         out.push(self.meta_path.clone());
-        Ok(out)
+        match first_err {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
     }
 }

@@ -115,6 +115,11 @@ pub fn series_name(ch: &Channel) -> String {
     }
 }
 
+/// The body a 3D view follows: the heaviest body that is not the ground.
+pub fn followed_body(model: &crate::model::Model) -> Option<usize> {
+    (1..model.bodies.len()).max_by(|&a, &b| model.bodies[a].mass.total_cmp(&model.bodies[b].mass))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,9 +138,4 @@ mod tests {
         assert_eq!(unit_token("m/s²"), "m_per_s2");
         assert_eq!(unit_token("N·m"), "N_m");
     }
-}
-
-/// The body a 3D view follows: the heaviest body that is not the ground.
-pub fn followed_body(model: &crate::model::Model) -> Option<usize> {
-    (1..model.bodies.len()).max_by(|&a, &b| model.bodies[a].mass.total_cmp(&model.bodies[b].mass))
 }

@@ -6,6 +6,7 @@ pub mod csv;
 pub mod layout;
 pub mod mat;
 pub mod modes;
+pub mod output;
 pub mod plot;
 pub mod rerun_out;
 pub mod sink;

@@ -20,12 +20,19 @@
 //! group holds [`CHUNK_BYTES`] of values (and at the end), so a recording
 //! has few, large chunks. The run finishes the file also after a failure or
 //! an interruption, with every sample up to that moment.
+//!
+//! The stream goes to rerun's in-memory sink and is encoded here, on the
+//! calling thread, into an [`OutputFile`] (`<name>.partial`, locked, renamed
+//! when closed) after every chunk sent: a write error (full disk) is seen at
+//! once and stops the run instead of hanging in a background writer; the
+//! file then ends at the last complete message.
 
 use crate::error::{Error, Result};
 use crate::force::BodyState;
 use crate::model::Model;
 use crate::model::urdf::Shape;
 use crate::record::layout::{Group, groups, series_name};
+use crate::record::output::OutputFile;
 use crate::record::sink::{Artifact, RunEnd, Sink};
 use crate::sensor::Channel;
 use std::path::{Path, PathBuf};
@@ -47,9 +54,15 @@ struct PoseBuf {
     quat: Vec<[f64; 4]>,
 }
 
+type Encoder = rerun::external::re_log_encoding::Encoder<OutputFile>;
+
 /// Writer of one `.rrd` file.
 pub struct RerunWriter {
     rec: rerun::RecordingStream,
+    storage: rerun::sink::MemorySinkStorage,
+    enc: Option<Encoder>,
+    /// A write failed: the file holds the complete messages before it.
+    failed: bool,
     path: PathBuf,
     model: Arc<Model>,
     groups: Vec<GroupBuf>,
@@ -64,6 +77,13 @@ pub struct RerunWriter {
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::output(path, format!("rerun: {e}"))
+}
+
+fn encode_err(path: &Path, e: rerun::external::re_log_encoding::EncodeError) -> Error {
+    match e {
+        rerun::external::re_log_encoding::EncodeError::Write(io) => Error::output(path, io),
+        other => err(path, other),
+    }
 }
 
 /// Recording batcher: no time- or size-driven flushes of its own; the
@@ -116,17 +136,19 @@ impl RerunWriter {
         channels: &[Channel],
         delays: &[f64],
     ) -> Result<Self> {
-        if let Some(dir) = path.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
-            }
-        }
+        let file = OutputFile::create(path)?;
+        let enc = Encoder::new_eager(
+            rerun::external::re_log_encoding::CrateVersion::LOCAL,
+            rerun::external::re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED,
+            file,
+        )
+        .map_err(|e| err(path, e))?;
         let app =
             rerun::external::re_log_types::ApplicationId::try_new(format!("emvib_{}", model.name))
                 .map_err(|e| err(path, e))?;
-        let rec = rerun::RecordingStreamBuilder::new(app)
+        let (rec, storage) = rerun::RecordingStreamBuilder::new(app)
             .batcher_config(batcher())
-            .save(path)
+            .memory()
             .map_err(|e| err(path, e))?;
         let e = |x| err(path, x);
         rec.log_static(
@@ -188,8 +210,11 @@ impl RerunWriter {
                 quat: Vec::new(),
             })
             .collect();
-        let w = RerunWriter {
+        let mut w = RerunWriter {
             rec,
+            storage,
+            enc: Some(enc),
+            failed: false,
             path: path.to_path_buf(),
             model: model.clone(),
             groups: gs
@@ -208,6 +233,7 @@ impl RerunWriter {
             finished: false,
         };
         w.log_geometry()?;
+        w.write_out()?;
         Ok(w)
     }
 
@@ -388,7 +414,46 @@ impl RerunWriter {
         let gs: Vec<Group> = self.groups.iter().map(|g| g.g.clone()).collect();
         crate::record::blueprint::send(&self.rec, &self.model, &gs, &self.images, &self.texts)
             .map_err(|e| err(&self.path, e))?;
-        self.rec.flush_blocking().map_err(|e| err(&self.path, e))?;
+        let r = self.write_out();
+        // The footer, then the rename; after a write error the complete
+        // messages before it are kept under the final name.
+        let Some(mut enc) = self.enc.take() else {
+            return r;
+        };
+        if r.is_ok() && !self.failed {
+            if let Err(e) = enc.finish().and_then(|_| enc.flush_blocking()) {
+                self.failed = true;
+                let file = enc.into_inner().map_err(|e| err(&self.path, e))?;
+                file.commit_written()?;
+                return Err(encode_err(&self.path, e));
+            }
+        }
+        let file = enc.into_inner().map_err(|e| err(&self.path, e))?;
+        if self.failed {
+            file.commit_written()?;
+        } else {
+            file.commit()?;
+        }
+        r
+    }
+
+    /// Encodes what the stream holds and writes it to the disk.
+    fn write_out(&mut self) -> Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        let msgs = self.storage.take();
+        let Some(enc) = self.enc.as_mut() else {
+            return Ok(());
+        };
+        let r = msgs
+            .iter()
+            .try_for_each(|m| enc.append(m).map(|_| ()))
+            .and_then(|_| enc.flush_blocking());
+        if let Err(e) = r {
+            self.failed = true;
+            return Err(encode_err(&self.path, e));
+        }
         Ok(())
     }
 
@@ -415,6 +480,7 @@ impl Sink for RerunWriter {
         gb.values[row * n + k] = v;
         if k + 1 == n && 8 * gb.values.len() >= CHUNK_BYTES {
             self.send_group(gi)?;
+            self.write_out()?;
         }
         Ok(())
     }
@@ -430,6 +496,7 @@ impl Sink for RerunWriter {
         }
         if self.poses.first().map(|p| p.times.len()).unwrap_or(0) >= 1 << 16 {
             self.send_poses()?;
+            self.write_out()?;
         }
         Ok(())
     }
@@ -443,6 +510,9 @@ impl Sink for RerunWriter {
         }
         if let Some(f) = &end.failure {
             self.log_text("failure", f)?;
+        }
+        if !end.warnings.is_empty() {
+            self.log_text("warnings", &end.warnings.join("\n"))?;
         }
         self.close()?;
         Ok(vec![self.path.clone()])

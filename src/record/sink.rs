@@ -21,6 +21,8 @@ pub struct RunEnd {
     pub interrupted: bool,
     /// The failure that stopped the run, as text.
     pub failure: Option<String>,
+    /// Warnings of the run (e.g. the watchdog's repeated step check).
+    pub warnings: Vec<String>,
 }
 
 /// Something a sink produced for the others.

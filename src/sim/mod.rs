@@ -1,7 +1,9 @@
 //! Running a scenario: world set-up (equilibrium, initial conditions, step
 //! check), the fixed-step loop with sensors and outputs, and its summary.
 
+pub mod interrupt;
 pub mod ride;
+pub mod watchdog;
 
 use crate::error::{Error, Result};
 use crate::linear::{linearize, modal};
@@ -157,10 +159,13 @@ pub fn prepare(
     let eq = if equilibrium {
         let r = w.solve_equilibrium(50);
         if !r.converged {
+            let culprit = watchdog::largest_element_on_dof(&w, &r.worst_dof)
+                .map(|e| format!(", where the largest force comes from {e}"))
+                .unwrap_or_default();
             return Err(Error::simulation(
                 0.0,
                 format!(
-                    "static equilibrium not found after {} iterations: residual {:.3e} on '{}'; check supports and preloads, or start from the URDF pose with --no-equilibrium",
+                    "static equilibrium not found after {} iterations: residual {:.3e} on '{}'{culprit}; check supports and preloads (a very stiff element also stalls the solver), or start from the URDF pose with --no-equilibrium, where the step check then tells whether dt suits that stiffness",
                     r.iterations, r.residual, r.worst_dof
                 ),
             ));
@@ -401,9 +406,37 @@ pub fn run_with(
 ) -> Result<RunSummary> {
     let sc = model.desc.scenario.clone();
     let equilibrium = opts.equilibrium.unwrap_or(sc.equilibrium);
+    // Outputs never overwrite an input or each other (exit 2 before any work).
+    let mut claimed = crate::record::output::OutputSet::for_model(&model);
+    claimed.claim_all(&[
+        (opts.rrd.as_deref(), "--out"),
+        (opts.csv.as_deref(), "--csv"),
+    ])?;
+    if let Some(d) = &opts.plots {
+        claimed.claim_dir(d, "--plots")?;
+    }
     let (mut w, eq, limit) = prepare(model.clone(), equilibrium)?;
     let mut sensors = SensorSet::new(&w)?;
     sensors.align_output_grid();
+    // The CSV's sidecar and its files of other rates are outputs too.
+    if let Some(p) = &opts.csv {
+        claimed.claim(&crate::record::csv::meta_path(p), "--csv (its .meta.json)")?;
+        let mut rates: Vec<f64> = Vec::new();
+        for c in &sensors.channels {
+            if !rates
+                .iter()
+                .any(|r| (r - c.rate_hz).abs() < 1e-9 * c.rate_hz)
+            {
+                rates.push(c.rate_hz);
+            }
+        }
+        for r in rates {
+            let q = crate::record::csv::path_for_rate(p, r, sc.output_rate_hz);
+            if q != *p {
+                claimed.claim(&q, "--csv (the file of another rate)")?;
+            }
+        }
+    }
     let mut provenance = model.provenance.lines();
     provenance.push(format!("seed {}", sc.seed));
     provenance.push(format!("dt {}", sc.dt));
@@ -486,6 +519,7 @@ pub fn run_with(
     if let Some(e) = write_err.take() {
         failure = Some(e);
     }
+    let mut dog = watchdog::Watchdog::new(&w).with_step_check(limit.as_ref());
     for step in 0..n_steps {
         if failure.is_some() {
             break;
@@ -504,7 +538,7 @@ pub fn run_with(
             w.input_rates[sig.input] = d;
             w.update_excitation();
         }
-        if let Err(e) = w.step() {
+        if let Err(e) = w.step().and_then(|_| dog.after_step(&mut w)) {
             failure = Some(e);
             break;
         }
@@ -542,6 +576,13 @@ pub fn run_with(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    let mut warnings = Vec::new();
+    if let (Some(m), None) = (&dog.step_warning, &failure) {
+        if !opts.quiet {
+            eprintln!("warning: {m}");
+        }
+        warnings.push(m.clone());
+    }
     let wall_s = t0.elapsed().as_secs_f64();
     // The last outputs up to the last simulated instant (also after a
     // failure or an interruption).
@@ -559,6 +600,7 @@ pub fn run_with(
             .as_ref()
             .map(|f: &Error| f.to_string())
             .or_else(|| write_err.as_ref().map(|e| e.to_string())),
+        warnings,
     };
     let (outputs, _) = sinks.finish(&end)?;
     sink_s += ts.elapsed().as_secs_f64();
