@@ -120,8 +120,9 @@ fn main() {
     let ag = AirgapModel::new(&MachineGeometry::four_hub_ev_36s32p()).expect("air gap");
     let b = benchmark_closed_form_vs_quadrature(&ag, 4000, 11).expect("benchmark");
     println!(
-        "UMF closed form {:.2} µs/call, quadrature ({} points) stator only {:.1} µs ({:.0}×), stator + rotor {:.1} µs ({:.0}×); max force difference {:.1e} of l r ∫|p_r| dα",
+        "UMF closed form {:.2} µs/call (direct sums {:.2} µs), quadrature ({} points) stator only {:.1} µs ({:.0}×), stator + rotor {:.1} µs ({:.0}×); max force difference {:.1e} of l r ∫|p_r| dα",
         1e6 * b.closed_form_s,
+        1e6 * b.closed_form_direct_s,
         b.quadrature_points,
         1e6 * b.quadrature_stator_s,
         b.quadrature_stator_s / b.closed_form_s,

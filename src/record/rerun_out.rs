@@ -74,7 +74,14 @@ impl RerunWriter {
             rec,
             path: path.to_path_buf(),
             entities: channels.iter().map(channel_entity).collect(),
-            pending: vec![(Vec::new(), Vec::new()); channels.len()],
+            pending: {
+                // First chunk: an even share per channel (later chunks reuse
+                // the size each channel had).
+                let cap = 20_000 / channels.len().max(1);
+                (0..channels.len())
+                    .map(|_| (Vec::with_capacity(cap), Vec::with_capacity(cap)))
+                    .collect()
+            },
             buffered: 0,
             chunk: 20_000,
         };
@@ -176,8 +183,11 @@ impl RerunWriter {
             if ts.is_empty() {
                 continue;
             }
-            let times = std::mem::take(ts);
-            let vals = std::mem::take(vs);
+            // The next chunk gets buffers of this chunk's size: pushes do not
+            // reallocate between flushes (the flush allocates).
+            let n = ts.len();
+            let times = std::mem::replace(ts, Vec::with_capacity(n));
+            let vals = std::mem::replace(vs, Vec::with_capacity(n));
             let cols = rerun::Scalars::new(vals)
                 .columns_of_unit_batches()
                 .map_err(|e| err(&self.path, e))?;

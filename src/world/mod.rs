@@ -157,7 +157,14 @@ impl World {
                     let mb = mbs.get_multibody(mi).expect("multibody exists");
                     let j = mb.body_jacobian(link);
                     let v = mb.generalized_velocity();
-                    let tw = j * v;
+                    // Twist J v, column by column (as nalgebra's product,
+                    // without allocating its result).
+                    let mut tw = [0.0; 6];
+                    for (c, &vc) in v.iter().enumerate() {
+                        for (r, t) in tw.iter_mut().enumerate() {
+                            *t += j[(r, c)] * vc;
+                        }
+                    }
                     BodyState {
                         pose: *rb.position(),
                         linvel: DVec3::new(tw[0], tw[1], tw[2]),
@@ -226,8 +233,18 @@ impl World {
         assemble::update_excitation(self);
     }
 
-    /// One fixed step of length `dt`.
+    /// One fixed step of length `dt`: [`Self::step_before_physics`],
+    /// rapier's step, [`Self::step_after_physics`].
     pub fn step(&mut self) -> Result<()> {
+        self.step_before_physics()?;
+        self.phys.step();
+        self.step_after_physics()
+    }
+
+    /// First stage of [`Self::step`]: controllers, element internal states,
+    /// element forces, applied to the rapier bodies (everything of the step
+    /// that is not rapier's own).
+    pub fn step_before_physics(&mut self) -> Result<()> {
         let dt = self.dt;
         // Controllers set the inputs of the step from the current state.
         for c in &mut self.controllers {
@@ -291,8 +308,13 @@ impl World {
                 Pose::from_parts(base.translation + d * self.input_values[k], base.rotation);
             self.phys.bodies[self.handles[b]].set_next_kinematic_position(target);
         }
-        // rapier step.
-        self.phys.step();
+        Ok(())
+    }
+
+    /// Last stage of [`Self::step`], after rapier's step: time, road,
+    /// excitation, state view, finiteness check.
+    pub fn step_after_physics(&mut self) -> Result<()> {
+        let dt = self.dt;
         self.t += dt;
         let v = self.road_speed();
         self.road

@@ -96,6 +96,8 @@ pub struct AirgapBenchmark {
     pub quadrature_points: usize,
     /// Closed form [s per call].
     pub closed_form_s: f64,
+    /// The same closed form by the direct sums (`evaluate_naive`) [s per call].
+    pub closed_form_direct_s: f64,
     /// Stator-frame quadrature (precomputed grids) [s per call].
     pub quadrature_stator_s: f64,
     /// Full reference (stator- and rotor-frame quadratures) [s per call].
@@ -146,6 +148,68 @@ pub struct AirgapModel {
     w: [Vec<Complex64>; 3],
     psi_pm: f64,
     grids: OnceLock<Grids>,
+    /// Tables of the per-call closed form ([`AirgapModel::evaluate`]).
+    fast: FastTables,
+}
+
+/// Machine tables of the per-call closed form, built once in
+/// [`AirgapModel::new`]: everything in `evaluate` that does not depend on the
+/// inputs. The field is linear in the currents and in the PM phasors
+/// `c_k = ½ b_k e^{−iν_k(θ_m + α_a)}`, so the slotted spectrum
+/// `G = B_r + i B_t` per ampere of each phase and the slotted pattern of each
+/// PM harmonic are stored, and the flux linkage (linear in G's radial part)
+/// becomes a small linear map of the inputs.
+#[derive(Debug)]
+struct FastTables {
+    /// Per lattice index (m + M): slotted G per ampere of phases a, b, c [T/A].
+    g_abc: Vec<[Complex64; 3]>,
+    /// Eccentricity shifts of the flux linkage: `sh = kk/d` for the ε orders
+    /// kk ≡ 0 (mod d), |kk| ≤ K; index sh + `psi_shift_max`.
+    psi_shift_max: i64,
+    /// Per shift, per phase: linkage sum `Σ_n B_r,n−sh conj(W_n)` per ampere of
+    /// phase a, b, c.
+    psi_i: Vec<[[Complex64; 3]; 3]>,
+    /// Per shift, per phase, per PM harmonic: the same sum per unit PM phasor
+    /// at +ν (first) and at −ν (second).
+    psi_pm: Vec<[Vec<(Complex64, Complex64)>; 3]>,
+}
+
+thread_local! {
+    /// Per-thread work space of [`AirgapModel::evaluate`] (reused: no heap
+    /// allocation per call once it has grown to the machine's size).
+    static SCRATCH: std::cell::RefCell<Vec<Complex64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `(G²)_q = Σ_a G_a G_{q−a}` on a two-sided array of half-width `m`, each
+/// pair (a, q − a) taken once.
+fn conv_self(g: &[Complex64], m: i64, q: i64) -> Complex64 {
+    let mut lo = (-m).max(q - m);
+    let mut hi = m.min(q + m);
+    let mut s = Complex64::new(0.0, 0.0);
+    if lo > hi {
+        return s;
+    }
+    while lo < hi {
+        s += g[(lo + m) as usize] * g[(hi + m) as usize];
+        lo += 1;
+        hi -= 1;
+    }
+    s *= 2.0;
+    if lo == hi {
+        let x = g[(lo + m) as usize];
+        s += x * x;
+    }
+    s
+}
+
+/// `(−i)^j`: the phase `e^{−ijπ/2}` of the eccentricity orders, exact.
+fn minus_i_pow(j: usize) -> Complex64 {
+    match j % 4 {
+        0 => Complex64::new(1.0, 0.0),
+        1 => Complex64::new(0.0, -1.0),
+        2 => Complex64::new(-1.0, 0.0),
+        _ => Complex64::new(0.0, 1.0),
+    }
 }
 
 impl AirgapModel {
@@ -261,9 +325,91 @@ impl AirgapModel {
             w,
             psi_pm: 0.0,
             grids: OnceLock::new(),
+            fast: FastTables {
+                g_abc: Vec::new(),
+                psi_shift_max: 0,
+                psi_i: Vec::new(),
+                psi_pm: Vec::new(),
+            },
         };
+        model.fast = model.build_fast_tables();
         model.psi_pm = model.compute_pm_flux_linkage();
         Ok(model)
+    }
+
+    /// Builds [`FastTables`] from the naive field spectrum (the tables are the
+    /// field of unit inputs, so `evaluate` and `evaluate_naive` share one law).
+    fn build_fast_tables(&self) -> FastTables {
+        let (m, ks, qs) = (
+            self.m as i64,
+            self.geometry.slot_permeance_harmonic_count as i64,
+            self.qs as i64,
+        );
+        let size = 2 * self.m + 1;
+        let zero = Complex64::new(0.0, 0.0);
+        let mut g_abc = vec![[zero; 3]; size];
+        let mut br_abc = vec![[zero; 3]; size];
+        for ph in 0..3 {
+            let mut i = [0.0; 3];
+            i[ph] = 1.0;
+            let (br, bt) = self.field_spectrum_slotted(i, None);
+            for idx in 0..size {
+                g_abc[idx][ph] = br[idx] + Complex64::i() * bt[idx];
+                br_abc[idx][ph] = br[idx];
+            }
+        }
+        // Slotted radial pattern of a unit PM phasor at lattice index ±li.
+        let pm_pattern = |li: i64, idx: i64| -> f64 {
+            let off = idx - m - li;
+            if off % qs == 0 {
+                let j = off / qs;
+                if j.abs() <= ks {
+                    return self.lambda2[(j + ks) as usize];
+                }
+            }
+            0.0
+        };
+        let k = self.geometry.eccentricity_permeance_orders as i64;
+        let d = self.d as i64;
+        let shmax = k / d;
+        let mut psi_i = Vec::new();
+        let mut psi_pm = Vec::new();
+        for sh in -shmax..=shmax {
+            let mut mi = [[zero; 3]; 3];
+            let mut mp: [Vec<(Complex64, Complex64)>; 3] = [
+                vec![(zero, zero); self.pm.len()],
+                vec![(zero, zero); self.pm.len()],
+                vec![(zero, zero); self.pm.len()],
+            ];
+            for (ph, (row, prow)) in mi.iter_mut().zip(mp.iter_mut()).enumerate() {
+                for idx in 0..size as i64 {
+                    let wc = self.w[ph][idx as usize].conj();
+                    if wc == zero {
+                        continue;
+                    }
+                    let src = idx - sh;
+                    if !(0..=2 * m).contains(&src) {
+                        continue;
+                    }
+                    for (q, v) in row.iter_mut().enumerate() {
+                        *v += br_abc[src as usize][q] * wc;
+                    }
+                    for (kp, &(_, li, _)) in self.pm.iter().enumerate() {
+                        let li = li as i64;
+                        prow[kp].0 += pm_pattern(li, src) * wc;
+                        prow[kp].1 += pm_pattern(-li, src) * wc;
+                    }
+                }
+            }
+            psi_i.push(mi);
+            psi_pm.push(mp);
+        }
+        FastTables {
+            g_abc,
+            psi_shift_max: shmax,
+            psi_i,
+            psi_pm,
+        }
     }
 
     /// Machine description the model was built from.
@@ -390,6 +536,15 @@ impl AirgapModel {
     ///
     /// `B_r = λ (B_r,pm + B_r,a)`, `B_t = μ0 K − (μ0/(r_s Λ_0)) λ' F`.
     fn field_spectrum(&self, i_abc: [f64; 3], theta_m: f64) -> (Vec<Complex64>, Vec<Complex64>) {
+        self.field_spectrum_slotted(i_abc, Some(theta_m))
+    }
+
+    /// [`Self::field_spectrum`], the PM field left out when `theta_m` is `None`.
+    fn field_spectrum_slotted(
+        &self,
+        i_abc: [f64; 3],
+        theta_m: Option<f64>,
+    ) -> (Vec<Complex64>, Vec<Complex64>) {
         let (m, m0) = (self.m, self.m0);
         let size = 2 * m + 1;
         let zero = Complex64::new(0.0, 0.0);
@@ -411,11 +566,13 @@ impl AirgapModel {
             mmf[idx] = f;
         }
         // PM: ½ b_ν e^{−iν(θ + α_a)} at +ν and its conjugate at −ν.
-        let shift = theta_m + self.phase_a_axis;
-        for &(nu, li, b) in &self.pm {
-            let c = Complex64::from_polar(0.5 * b, -nu * shift);
-            sr[m + li] += c;
-            sr[m - li] += c.conj();
+        if let Some(theta_m) = theta_m {
+            let shift = theta_m + self.phase_a_axis;
+            for &(nu, li, b) in &self.pm {
+                let c = Complex64::from_polar(0.5 * b, -nu * shift);
+                sr[m + li] += c;
+                sr[m - li] += c.conj();
+            }
         }
         // Slotting of the radial field and fringing of the armature MMF.
         let ks = self.geometry.slot_permeance_harmonic_count as i64;
@@ -471,7 +628,141 @@ impl AirgapModel {
     /// [rad] (θ_m = 0: d axis on the phase-a axis); `e_m` eccentricity [m],
     /// `e = z_stator − z_rotor` (paper eq. 18), positive when the stator centre is
     /// above the rotor centre, i.e. the gap is smallest at the top (α = π/2, eq. 19).
+    ///
+    /// Same law as [`Self::evaluate_naive`] with the input-independent work
+    /// moved to [`AirgapModel::new`]: `G = Σ_ph i_ph G_ph + Σ_k (c_k P_k + c̄_k P̄_k)`
+    /// from per-ampere slotted spectra `G_ph` and the slotted unit patterns `P_k`
+    /// of the PM harmonics; the phasors `c_k ∝ e^{−i(2k+1) p (θ_m + α_a)}` by the
+    /// recurrence `c_{k+1} ∝ c_k z²`, `z = e^{−ip(θ_m + α_a)}` (one sin/cos per
+    /// call); each `(G²)_q` once, over pairs (a, q − a) taken once; the flux
+    /// linkage by the precomputed linear map of the inputs. No heap allocation
+    /// per call (a per-thread work buffer).
     pub fn evaluate(
+        &self,
+        i_abc: [f64; 3],
+        theta_m: f64,
+        e_m: f64,
+    ) -> Result<AirgapOutput, AirgapError> {
+        let eps = self.check_inputs(i_abc, theta_m, e_m)?;
+        let m = self.m as i64;
+        let size = 2 * self.m + 1;
+        let k = self.geometry.eccentricity_permeance_orders;
+        let ki = k as i64;
+        let d = self.d as i64;
+        let ks = self.geometry.slot_permeance_harmonic_count as i64;
+        let qs = self.qs as i64;
+        let zero = Complex64::new(0.0, 0.0);
+        let (i_a, i_b, i_c) = (i_abc[0], i_abc[1], i_abc[2]);
+        SCRATCH.with_borrow_mut(|buf| {
+            buf.clear();
+            buf.resize(size + self.pm.len() + 2 * k + 1, zero);
+            let (g, rest) = buf.split_at_mut(size);
+            let (cpm, e1) = rest.split_at_mut(self.pm.len());
+            // Armature: linear in the currents.
+            for (gi, t) in g.iter_mut().zip(self.fast.g_abc.iter()) {
+                *gi = t[0] * i_a + t[1] * i_b + t[2] * i_c;
+            }
+            // PM phasors c_k = ½ b_k e^{−iν_k shift}, ν_k = (2k + 1) p.
+            let shift = theta_m + self.phase_a_axis;
+            let z = Complex64::from_polar(1.0, -(self.geometry.pole_pairs as f64) * shift);
+            let z2 = z * z;
+            let mut zp = z;
+            for (c, &(_, _, b)) in cpm.iter_mut().zip(self.pm.iter()) {
+                *c = zp * (0.5 * b);
+                zp *= z2;
+            }
+            // Slotted PM field: c_k λ_j at li + j Q_s/d, c̄_k λ_j at −li + j Q_s/d.
+            for (c, &(_, li, _)) in cpm.iter().zip(self.pm.iter()) {
+                let (cp, cn) = (*c, c.conj());
+                let li = li as i64;
+                for (j, &l) in self.lambda2.iter().enumerate() {
+                    let off = (j as i64 - ks) * qs;
+                    g[(m + li + off) as usize] += cp * l;
+                    g[(m - li + off) as usize] += cn * l;
+                }
+            }
+            // Eccentricity ε_s = Σ_j e1_j e^{ijα} (eq. 22 and its higher orders).
+            let s = (1.0 - eps * eps).sqrt();
+            let bq = eps / (1.0 + s);
+            e1[k] = Complex64::new(1.0 / s, 0.0);
+            let mut bk = 1.0;
+            for j in 1..=k {
+                bk *= bq;
+                let ph = minus_i_pow(j) * (bk / s);
+                e1[k + j] = ph;
+                e1[k - j] = ph.conj();
+            }
+            // E = ε² at order kk: Σ_{a+b=kk} e1_a e1_b.
+            let e2 = |kk: i64| -> Complex64 {
+                let lo = (-ki).max(kk - ki);
+                let hi = ki.min(kk + ki);
+                let mut acc = zero;
+                for a in lo..=hi {
+                    acc += e1[(a + ki) as usize] * e1[(kk - a + ki) as usize];
+                }
+                acc
+            };
+            // F_x + i F_z = (π l r/μ0) Σ_kk E_kk (G²)_{(−1−kk)/d};
+            // T_s = (π l r²/μ0) Im Σ_kk E_kk (G²)_{−kk/d}; each (G²)_q once.
+            let mut fsum = zero;
+            let mut tsum = zero;
+            let q_lo = (-1 - 2 * ki).div_euclid(d);
+            let q_hi = (2 * ki).div_euclid(d) + 1;
+            for q in q_lo..=q_hi {
+                let kf = -1 - q * d;
+                let kt = -q * d;
+                let need_f = kf.abs() <= 2 * ki;
+                let need_t = kt.abs() <= 2 * ki;
+                if !(need_f || need_t) {
+                    continue;
+                }
+                let c = conv_self(g, m, q);
+                if need_f {
+                    fsum += e2(kf) * c;
+                }
+                if need_t {
+                    tsum += e2(kt) * c;
+                }
+            }
+            let l = self.geometry.stack_length_m;
+            let r = self.derived.r_s;
+            let f = fsum * (PI * l * r / MU0);
+            let t_stator = tsum.im * PI * l * r * r / MU0;
+            // Flux linkage: ψ_ph = 2π l r_s Re Σ_sh e1_{sh d} S_ph(sh).
+            let mut psi = [0.0; 3];
+            let shm = self.fast.psi_shift_max;
+            for sh in -shm..=shm {
+                let c = e1[(sh * d + ki) as usize];
+                let si = (sh + shm) as usize;
+                let mi = &self.fast.psi_i[si];
+                let mp = &self.fast.psi_pm[si];
+                for ph in 0..3 {
+                    let mut acc = mi[ph][0] * i_a + mi[ph][1] * i_b + mi[ph][2] * i_c;
+                    for (cp, &(a, b)) in cpm.iter().zip(mp[ph].iter()) {
+                        acc += cp * a + cp.conj() * b;
+                    }
+                    psi[ph] += (c * acc).re;
+                }
+            }
+            let psi = psi.map(|v| 2.0 * PI * l * r * v);
+            Ok(AirgapOutput {
+                f_stator_x: f.re,
+                f_stator_z: f.im,
+                f_rotor_x: -f.re,
+                f_rotor_z: -f.im,
+                torque_rotor: -t_stator,
+                torque_stator: t_stator,
+                flux_linkage_abc: psi,
+                eccentricity_ratio: eps,
+            })
+        })
+    }
+
+    /// Reference of [`Self::evaluate`]: the same closed form computed directly
+    /// (field spectrum rebuilt from the currents and θ_m with one sin/cos per
+    /// PM harmonic, slotting convolved per call, flux linkage summed over the
+    /// spectrum). Kept as the oracle of the fast path.
+    pub(crate) fn evaluate_naive(
         &self,
         i_abc: [f64; 3],
         theta_m: f64,
@@ -810,6 +1101,12 @@ pub fn benchmark_closed_form_vs_quadrature(
     }
     let closed_s = t0.elapsed().as_secs_f64() / inputs.len() as f64;
     let t0 = Instant::now();
+    let mut direct = Vec::with_capacity(inputs.len());
+    for &(i, th, e) in &inputs {
+        direct.push(model.evaluate_naive(i, th, e)?);
+    }
+    let direct_s = t0.elapsed().as_secs_f64() / inputs.len() as f64;
+    let t0 = Instant::now();
     let mut stator = Vec::with_capacity(inputs.len());
     for &(i, th, e) in &inputs {
         let eps = model.check_inputs(i, th, e)?;
@@ -839,6 +1136,7 @@ pub fn benchmark_closed_form_vs_quadrature(
         calls: inputs.len(),
         quadrature_points: model.quadrature_points(),
         closed_form_s: closed_s,
+        closed_form_direct_s: direct_s,
         quadrature_stator_s: stator_s,
         quadrature_full_s: full_s,
         max_force_difference: worst,

@@ -692,3 +692,150 @@ fn a_12_slot_10_pole_machine_is_consistent_too() {
     }
     assert!((c.torque_rotor - q.output.torque_rotor).abs() < 1e-9 * q.radial_stress_scale * 0.05);
 }
+
+/// Largest difference of `evaluate` (tables, phasor recurrence, pairs taken
+/// once) from `evaluate_naive` (the direct sums) over operating points, relative
+/// to the scale of each quantity: forces to `l r ∫|p_r| dα`, torques to that
+/// times r_s, flux linkages to ψ_f. Also relative to the value itself where it
+/// is not small against its scale.
+fn fast_vs_naive(m: &AirgapModel, seed: u64, points: usize) -> f64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let g = m.geometry().clone();
+    let d0 = g.air_gap_m;
+    let p = g.pole_pairs as f64;
+    let r = m.derived().r_s;
+    let psi_scale = m.pm_flux_linkage();
+    let mut worst: f64 = 0.0;
+    for n in 0..points {
+        // Angles: one revolution, and a long run's accumulated angle.
+        let th: f64 = if n % 4 == 3 {
+            rng.random_range(300.0..500.0)
+        } else {
+            rng.random_range(-2.0 * PI..2.0 * PI)
+        };
+        let harms = [
+            Harm {
+                h: 5.0,
+                amp: rng.random_range(0.0..8.0),
+                phase: rng.random_range(0.0..6.0),
+                seq: -1.0,
+            },
+            Harm {
+                h: 7.0,
+                amp: rng.random_range(0.0..5.0),
+                phase: rng.random_range(0.0..6.0),
+                seq: 1.0,
+            },
+            Harm {
+                h: 3.0,
+                amp: rng.random_range(0.0..2.0),
+                phase: 0.0,
+                seq: 0.0,
+            },
+        ];
+        let i = if n % 5 == 4 {
+            [0.0; 3]
+        } else {
+            currents(
+                p * th,
+                rng.random_range(-60.0..0.0),
+                rng.random_range(-130.0..130.0),
+                &harms,
+            )
+        };
+        let e = match n % 6 {
+            0 => 0.0,
+            1 => 1e-4 * d0,
+            2 => -0.9 * d0,
+            _ => rng.random_range(-0.9..0.9) * d0,
+        };
+        let fast = m.evaluate(i, th, e).unwrap();
+        let naive = m.evaluate_naive(i, th, e).unwrap();
+        let s = m.evaluate_quadrature(i, th, e).unwrap().radial_stress_scale;
+        let groups = [
+            (fast.f_stator_x, naive.f_stator_x, s),
+            (fast.f_stator_z, naive.f_stator_z, s),
+            (fast.f_rotor_x, naive.f_rotor_x, s),
+            (fast.f_rotor_z, naive.f_rotor_z, s),
+            (fast.torque_stator, naive.torque_stator, s * r),
+            (fast.torque_rotor, naive.torque_rotor, s * r),
+            (
+                fast.flux_linkage_abc[0],
+                naive.flux_linkage_abc[0],
+                psi_scale,
+            ),
+            (
+                fast.flux_linkage_abc[1],
+                naive.flux_linkage_abc[1],
+                psi_scale,
+            ),
+            (
+                fast.flux_linkage_abc[2],
+                naive.flux_linkage_abc[2],
+                psi_scale,
+            ),
+            (fast.eccentricity_ratio, naive.eccentricity_ratio, 1.0),
+        ];
+        for (a, b, scale) in groups {
+            assert!(a.is_finite() && b.is_finite());
+            worst = worst.max((a - b).abs() / scale);
+            if b.abs() > 1e-3 * scale {
+                worst = worst.max((a - b).abs() / b.abs() * 1e-3);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn fast_closed_form_equals_the_direct_sums() {
+    // The reference machine with the paper's two-term ε and with more ε orders
+    // (K ≥ d brings shifted flux-linkage terms and more (G²)_q orders).
+    for k_e in [1usize, 2, 3, 5, 8] {
+        let m = model_with_orders(k_e);
+        let worst = fast_vs_naive(&m, 40 + k_e as u64, 24);
+        println!("K = {k_e}: largest fast − naive difference {worst:.2e}");
+        assert!(worst < 1e-10, "K = {k_e}: {worst:e}");
+    }
+    // Another slot/pole layout: lattice step 1, phase-a axis off α = 0.
+    let mut g = reference();
+    g.slots = 12;
+    g.pole_pairs = 5;
+    g.stator_outer_radius_m = 0.05;
+    g.air_gap_m = 0.0008;
+    g.magnet_thickness_m = 0.003;
+    g.slot_opening_m = 0.002;
+    g.rotor_outer_diameter_m = 0.12;
+    g.stator_inner_diameter_m = 0.05;
+    g.pm_harmonic_count = 8;
+    g.armature_max_order = 150;
+    g.slot_permeance_harmonic_count = 5;
+    g.eccentricity_permeance_orders = 2;
+    let m = AirgapModel::new(&g).unwrap();
+    assert_eq!(m.order_step(), 1);
+    let worst = fast_vs_naive(&m, 99, 24);
+    println!("12/10, K = 2: largest fast − naive difference {worst:.2e}");
+    assert!(worst < 1e-10, "12/10: {worst:e}");
+}
+
+#[test]
+fn fast_closed_form_sees_each_input() {
+    // The comparison above must be able to fail: changing any input changes the
+    // fast result by far more than the tolerance.
+    let m = model_with_orders(1);
+    let i = currents(0.7, -10.0, 90.0, &dead_time_harmonics());
+    let base = m.evaluate(i, 0.7 / 16.0, 0.2e-3).unwrap();
+    let moved = [
+        m.evaluate([i[0] + 1.0, i[1], i[2]], 0.7 / 16.0, 0.2e-3).unwrap(),
+        m.evaluate(i, 0.7 / 16.0 + 1e-3, 0.2e-3).unwrap(),
+        m.evaluate(i, 0.7 / 16.0, 0.25e-3).unwrap(),
+    ];
+    for o in moved {
+        let df = (o.f_stator_z - base.f_stator_z).abs() / base.f_stator_z.abs();
+        let dpsi = (0..3)
+            .map(|k| (o.flux_linkage_abc[k] - base.flux_linkage_abc[k]).abs())
+            .fold(0.0f64, f64::max)
+            / m.pm_flux_linkage();
+        assert!(df > 1e-6 || dpsi > 1e-6, "{df:e} {dpsi:e}");
+    }
+}

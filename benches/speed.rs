@@ -1,0 +1,245 @@
+//! Step cost of the shipped vehicles (`cargo bench --bench speed [-- quick]`).
+//!
+//! For each run of the speed table: µs per step and real-time factor (RTF =
+//! simulated / wall time) of the bare step loop (no sensors, no recording)
+//! and of `sim::run` with the default recording of `emvib run` (every sensor
+//! decimated into a rerun `.rrd` file), on the calling thread (one core),
+//! and the ratio of the recorded step cost to the reference numbers measured
+//! before the speed work (µs/step of `emvib run`, 2-core VM). Durations are
+//! shortened (scale-free numbers: µs/step, RTF); `quick` shortens them more.
+//!
+//! MuJoCo anchor: when `python3 -c 'import mujoco'` works, the two MJCF mirrors
+//! in benches/mujoco/ are timed by benches/mujoco/bench_mj.py in the same run
+//! and the emvib/MuJoCo step-cost ratio is printed; without the package the
+//! MuJoCo lines are skipped.
+//!
+//! `SPEED_BENCH_ONLY=substring` runs only the runs whose label contains it.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// One run of the table.
+struct Spec {
+    label: &'static str,
+    file: &'static str,
+    sets: &'static [&'static str],
+    /// Simulated seconds timed (full, quick).
+    duration: (f64, f64),
+    /// µs/step of `emvib run` before the speed work (None: no reference).
+    reference_us: Option<f64>,
+    /// MJCF mirror of this run in benches/mujoco/ (MuJoCo anchor).
+    mujoco_xml: &'static [&'static str],
+}
+
+const RUNS: &[Spec] = &[
+    Spec {
+        label: "coupled EV launch, dt 25 µs",
+        file: "models/four_hub_ev_stiff_bearing.toml",
+        sets: &[],
+        duration: (1.0, 0.25),
+        reference_us: Some(68.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "coupled EV, UMF on",
+        file: "models/four_hub_ev_stiff_bearing.toml",
+        sets: &[],
+        duration: (0.5, 0.1),
+        reference_us: Some(83.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "coupled EV, UMF off",
+        file: "models/four_hub_ev_stiff_bearing.toml",
+        sets: &["drive.umf=false"],
+        duration: (0.5, 0.1),
+        reference_us: Some(45.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "coupled EV, ideal drive",
+        file: "models/four_hub_ev_stiff_bearing.toml",
+        sets: &["drive.type=\"ideal_lag\"", "drive.umf=false"],
+        duration: (0.5, 0.1),
+        reference_us: Some(25.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "EV ideal launch, dt 500 µs",
+        file: "models/four_hub_ev_ideal.toml",
+        sets: &[],
+        duration: (12.0, 3.0),
+        reference_us: Some(44.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "six-by-six C30 road, dt 200 µs",
+        file: "models/six_by_six_road_c30.toml",
+        sets: &["scenario.dt=2e-4"],
+        duration: (2.0, 0.5),
+        reference_us: Some(83.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "metro car, dt 100 µs",
+        file: "models/metro_car.toml",
+        sets: &[],
+        duration: (1.0, 0.25),
+        reference_us: Some(142.0),
+        mujoco_xml: &[],
+    },
+    Spec {
+        label: "EV mirror (MuJoCo anchor)",
+        file: "benches/mujoco/four_hub_ev_ideal_mirror.toml",
+        sets: &[],
+        duration: (10.0, 2.0),
+        reference_us: None,
+        mujoco_xml: &["benches/mujoco/four_hub_ev_ideal.xml"],
+    },
+    Spec {
+        label: "six-by-six mirror (MuJoCo anchor)",
+        file: "benches/mujoco/six_by_six_mirror.toml",
+        sets: &[],
+        duration: (4.0, 1.0),
+        reference_us: None,
+        mujoco_xml: &[
+            "benches/mujoco/six_by_six_mirror.xml",
+            "benches/mujoco/six_by_six_min.xml",
+        ],
+    },
+];
+
+/// CPU time of the calling thread [s] (None where /proc is not available).
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn load(spec: &Spec, duration: f64) -> Arc<emvib::model::Model> {
+    let mut sets: Vec<String> = spec.sets.iter().map(|s| s.to_string()).collect();
+    sets.push(format!("scenario.duration={duration}"));
+    Arc::new(emvib::model::load(&root().join(spec.file), &sets).expect("model loads"))
+}
+
+/// Bare step loop: (µs/step by wall time, by thread CPU time, RTF by wall).
+fn bare(spec: &Spec, duration: f64) -> (f64, f64, f64) {
+    let model = load(spec, duration);
+    let sc = model.desc.scenario.clone();
+    let (mut w, _, _) = emvib::sim::prepare(model, sc.equilibrium).expect("prepare");
+    let n = (duration / sc.dt).round() as usize;
+    let c0 = thread_cpu_s();
+    let t0 = Instant::now();
+    for _ in 0..n {
+        w.step().expect("step");
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = thread_cpu_s().zip(c0).map(|(a, b)| a - b).unwrap_or(wall);
+    (
+        1e6 * wall / n as f64,
+        1e6 * cpu / n as f64,
+        n as f64 * sc.dt / wall,
+    )
+}
+
+/// `sim::run` with the default recording: (µs/step, RTF), by wall time of the
+/// step loop (recording included, set-up and the final flush not).
+fn recorded(spec: &Spec, duration: f64, dir: &Path) -> (f64, f64) {
+    let model = load(spec, duration);
+    let opts = emvib::sim::RunOptions {
+        rrd: Some(dir.join("speed.rrd")),
+        quiet: true,
+        ..Default::default()
+    };
+    let s = emvib::sim::run(model, &opts, None).expect("run");
+    assert!(s.failure.is_none(), "{}: {:?}", spec.label, s.failure);
+    (1e6 * s.wall_s / s.steps as f64, s.sim_time / s.wall_s)
+}
+
+/// Median µs/step of MuJoCo's mj_step on `xml` (None without the package).
+fn mujoco(xml: &str, nsteps: usize) -> Option<(f64, String)> {
+    let script = root().join("benches/mujoco/bench_mj.py");
+    let out = Command::new("python3")
+        .arg(&script)
+        .arg(root().join(xml))
+        .arg(nsteps.to_string())
+        .args(["--mode", "nstep", "--repeat", "3", "--print"])
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().rev().find(|l| l.trim_start().starts_with('{'))?;
+    let v: serde_json::Value = serde_json::from_str(line).ok()?;
+    Some((v["median_us"].as_f64()?, v["version"].as_str()?.to_string()))
+}
+
+fn mujoco_available() -> bool {
+    Command::new("python3")
+        .args(["-c", "import mujoco"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let only = std::env::var("SPEED_BENCH_ONLY").ok();
+    let dir = std::env::temp_dir().join(format!("emvib_speed_bench_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    println!(
+        "emvib speed bench ({}), one core; bare = step loop without sensors, recorded = sim::run with the default .rrd recording",
+        if quick { "quick" } else { "full" }
+    );
+    println!(
+        "{:<36} {:>7} {:>10} {:>10} {:>8} {:>11} {:>8} {:>10}",
+        "run", "sim s", "bare µs", "bare CPU", "bare RTF", "rec µs", "rec RTF", "rec/before"
+    );
+    let mut mirror_us: Vec<(&str, f64)> = Vec::new();
+    for spec in RUNS {
+        if let Some(o) = &only {
+            if !spec.label.contains(o.as_str()) {
+                continue;
+            }
+        }
+        let duration = if quick { spec.duration.1 } else { spec.duration.0 };
+        let (us, cpu_us, rtf) = bare(spec, duration);
+        let (rec_us, rec_rtf) = recorded(spec, duration, &dir);
+        let ratio = spec
+            .reference_us
+            .map(|r| format!("{:.2}", rec_us / r))
+            .unwrap_or_else(|| "-".into());
+        println!(
+            "{:<36} {duration:>7.2} {us:>10.2} {cpu_us:>10.2} {rtf:>8.2} {rec_us:>11.2} {rec_rtf:>8.2} {ratio:>10}",
+            spec.label
+        );
+        for &xml in spec.mujoco_xml {
+            mirror_us.push((xml, us));
+        }
+    }
+    // MuJoCo on the mirrors, same run.
+    if mirror_us.is_empty() {
+    } else if !mujoco_available() {
+        println!(
+            "MuJoCo: python package `mujoco` not found; skipped (pip install mujoco to compare)"
+        );
+    } else {
+        for (xml, us) in mirror_us {
+            match mujoco(xml, if quick { 5000 } else { 20000 }) {
+                Some((mj, version)) => println!(
+                    "MuJoCo {version} {xml}: {mj:.2} µs/step; emvib (bare) {us:.2} µs/step; emvib/MuJoCo {:.2}",
+                    us / mj
+                ),
+                None => println!("MuJoCo {xml}: the script failed"),
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
