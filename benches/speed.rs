@@ -59,14 +59,6 @@ const RUNS: &[Spec] = &[
         mujoco_xml: &[],
     },
     Spec {
-        label: "coupled EV, ideal drive",
-        file: "models/four_hub_ev_stiff_bearing.toml",
-        sets: &["drive.type=\"ideal_lag\"", "drive.umf=false"],
-        duration: (0.5, 0.1),
-        reference_us: Some(25.0),
-        mujoco_xml: &[],
-    },
-    Spec {
         label: "EV ideal launch, dt 500 µs",
         file: "models/four_hub_ev_ideal.toml",
         sets: &[],
