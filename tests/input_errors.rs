@@ -4,21 +4,6 @@
 mod common;
 use common::*;
 use std::path::Path;
-use std::process::Command;
-
-fn emvib(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_emvib"))
-        .args(args)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(!text.contains("panicked"), "panic: {text}");
-    (out.status.code().unwrap_or(-1), text)
-}
 
 const GOOD_URDF: &str = r#"<robot name="m"><link name="world"/>
 <link name="mass"><inertial><origin xyz="0 0 0"/><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>

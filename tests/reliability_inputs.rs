@@ -7,22 +7,7 @@
 
 mod common;
 use common::*;
-use std::process::Command;
 use std::sync::Arc;
-
-fn emvib(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_emvib"))
-        .args(args)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(!text.contains("panicked"), "panic: {text}");
-    (out.status.code().unwrap_or(-1), text)
-}
 
 fn expect(args: &[&str], code: i32, needles: &[&str]) -> String {
     let (c, text) = emvib(args);

@@ -16,17 +16,6 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_emvib"))
 }
 
-fn emvib(args: &[&str]) -> (i32, String) {
-    let out = bin().args(args).output().unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(!text.contains("panicked"), "panic: {text}");
-    (out.status.code().unwrap_or(-1), text)
-}
-
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }

@@ -141,3 +141,17 @@ pub fn like_run(model: &std::sync::Arc<Model>) -> Result<Option<crate::sim::Step
     }
     Ok(limit)
 }
+
+/// Writes a line plot to `p` as SVG or PNG by its extension (any other is
+/// refused), through a locked partial file renamed when complete.
+pub fn write_plot(p: &Path, lp: &crate::record::plot::LinePlot) -> Result<()> {
+    let is_svg = plot_format(p, "--plot")? == "svg";
+    crate::record::output::write_with(p, |tmp| {
+        if is_svg {
+            lp.write_svg(tmp)
+        } else {
+            lp.write_png(tmp)
+        }
+        .map_err(|e| e.to_string())
+    })
+}

@@ -131,15 +131,7 @@ pub fn report(
                 lp = lp.series(format!("{name} (time-domain H1)"), f, d);
             }
         }
-        let is_svg = crate::record::output::plot_format(p, "--plot")? == "svg";
-        crate::record::output::write_with(p, |tmp| {
-            if is_svg {
-                lp.write_svg(tmp)
-            } else {
-                lp.write_png(tmp)
-            }
-            .map_err(|e| e.to_string())
-        })?;
+        super::checks::write_plot(p, &lp)?;
         if !json {
             println!("wrote {}", p.display());
         }

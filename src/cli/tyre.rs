@@ -70,15 +70,7 @@ fn write_plot(p: &Path, tir: &Path, curves: &[RigCurve]) -> Result<()> {
             c.fx.clone(),
         );
     }
-    let is_svg = crate::record::output::plot_format(p, "--plot")? == "svg";
-    crate::record::output::write_with(p, |tmp| {
-        if is_svg {
-            lp.write_svg(tmp)
-        } else {
-            lp.write_png(tmp)
-        }
-        .map_err(|e| e.to_string())
-    })
+    super::checks::write_plot(p, &lp)
 }
 
 fn print_table(path: &Path, mf: &Mf52Longitudinal, curves: &[RigCurve], points: bool) {

@@ -70,3 +70,19 @@ pub fn up_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
     }
     out
 }
+
+/// Runs the `emvib` binary; its exit code and stdout + stderr. Fails the test
+/// on a panic message.
+pub fn emvib(args: &[&str]) -> (i32, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_emvib"))
+        .args(args)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!text.contains("panicked"), "panic: {text}");
+    (out.status.code().unwrap_or(-1), text)
+}
