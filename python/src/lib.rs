@@ -323,14 +323,8 @@ impl PyModel {
         csv: Option<PathBuf>,
         equilibrium: Option<bool>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        // The same overrides `emvib run --duration --dt` adds.
-        let mut extra = Vec::new();
-        if let Some(d) = duration {
-            extra.push(format!("scenario.duration={d}"));
-        }
-        if let Some(d) = dt {
-            extra.push(format!("scenario.dt={d}"));
-        }
+        // The same checks and overrides as `emvib run --duration --dt`.
+        let extra = emvib::cli::checks::run_flags(duration, dt).map_err(to_py)?;
         let model = self.with(&extra).map_err(to_py)?;
         let opts = RunOptions {
             rrd,

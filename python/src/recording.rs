@@ -2,12 +2,13 @@
 //! emvib writes it (`#` provenance lines, a `time_s,<channel>…` header, one
 //! row per sample; channels at other rates in `<stem>.<rate>hz.csv` beside).
 //!
-//! `.rrd`: every scalar series under `signals/<sensor>[/<component>]` becomes
-//! the channel `<sensor>[.<component>]`, its `sim_time` timeline the time
-//! (stored by rerun as integer nanoseconds), values as written (f64, exact);
-//! the `provenance` text document the provenance lines. The rate is
-//! estimated from the median sample spacing; units are not stored in either
-//! format (None).
+//! `.rrd`: the `meta/channels` document lists every channel with its name,
+//! sensor, unit, rate, and the signal entity and instance holding it
+//! (`signals/<subsystem>/<unit>_<rate>hz`, one value per channel in each
+//! row); times are the `sim_time` timeline (stored by rerun as integer
+//! nanoseconds), values as written (f64, exact); the `provenance` text
+//! document gives the provenance lines. CSV: units from the `name [unit]`
+//! headers, the rate from the median sample spacing.
 
 use emvib::error::{Error, Result};
 use numpy::PyArray1;
@@ -68,35 +69,48 @@ fn read_rrd(path: &Path) -> Result<Recording> {
     let f =
         std::fs::File::open(path).map_err(|e| Error::input(path, format!("cannot read: {e}")))?;
     let bad = |e: String| Error::input(path, format!("not a readable rerun recording: {e}"));
-    let mut series: BTreeMap<String, (Vec<(i64, f64)>, usize)> = BTreeMap::new();
-    let mut provenance = Vec::new();
     let timeline = rerun::external::re_log_types::TimelineName::from_static_str("sim_time");
-    let mut order = 0usize;
+    let mut provenance = Vec::new();
+    let mut meta: Option<String> = None;
+    // Per signal entity: its rows (time [ns], one value per instance).
+    let mut rows: BTreeMap<String, Vec<(i64, Vec<f64>)>> = BTreeMap::new();
+    let text_of = |c: &Chunk| {
+        let mut out = String::new();
+        for d in c.component_descriptors() {
+            if let Some(arr) = c.raw_component_array(d.component) {
+                if let Some(s) = arr.as_string_opt::<i32>() {
+                    for t in s.iter().flatten() {
+                        out.push_str(t);
+                    }
+                }
+            }
+        }
+        out
+    };
     for msg in
         DecoderApp::decode_eager(std::io::BufReader::new(f)).map_err(|e| bad(e.to_string()))?
     {
         let msg = msg.map_err(|e| bad(e.to_string()))?;
-        let LogMsg::ArrowMsg(_, a) = msg else {
+        let LogMsg::ArrowMsg(id, a) = msg else {
             continue;
         };
-        let c = Chunk::from_arrow_msg(&a).map_err(|e| bad(e.to_string()))?;
-        let ent = c.entity_path().to_string();
-        let ent = ent.trim_start_matches('/');
-        if ent == "provenance" {
-            for d in c.component_descriptors() {
-                if let Some(arr) = c.raw_component_array(d.component) {
-                    if let Some(s) = arr.as_string_opt::<i32>() {
-                        for text in s.iter().flatten() {
-                            provenance.extend(text.lines().map(str::to_string));
-                        }
-                    }
-                }
-            }
+        if id.kind() != rerun::StoreKind::Recording {
             continue;
         }
-        let Some(rest) = ent.strip_prefix("signals/") else {
+        let c = Chunk::from_arrow_msg(&a).map_err(|e| bad(e.to_string()))?;
+        let ent = c.entity_path().to_string();
+        let ent = ent.trim_start_matches('/').to_string();
+        if ent == "provenance" {
+            provenance.extend(text_of(&c).lines().map(str::to_string));
             continue;
-        };
+        }
+        if ent == "meta/channels" {
+            meta = Some(text_of(&c));
+            continue;
+        }
+        if !ent.starts_with("signals/") || c.is_static() {
+            continue;
+        }
         let Some(tc) = c.timelines().get(&timeline) else {
             continue;
         };
@@ -108,45 +122,65 @@ fn read_rrd(path: &Path) -> Result<Recording> {
             let Some(list) = c.components().get_array(d.component) else {
                 continue;
             };
-            let name = rest.replacen('/', ".", 1);
-            let e = series.entry(name).or_insert_with(|| {
-                order += 1;
-                (Vec::new(), order)
-            });
+            let e = rows.entry(ent.clone()).or_default();
             for (row, t) in times.iter().enumerate() {
                 if list.is_null(row) {
                     continue;
                 }
                 let vals = list.value(row);
                 if let Some(v) = vals.as_primitive_opt::<Float64Type>() {
-                    e.0.extend(v.values().iter().map(|x| (*t, *x)));
+                    e.push((*t, v.values().to_vec()));
                 }
             }
         }
     }
-    let mut chans: Vec<(usize, Channel)> = series
-        .into_iter()
-        .map(|(name, (mut s, ord))| {
-            s.sort_by_key(|(t, _)| *t);
-            let t: Vec<f64> = s.iter().map(|(t, _)| *t as f64 * 1e-9).collect();
-            let v: Vec<f64> = s.iter().map(|(_, v)| *v).collect();
-            let sensor = name.split('.').next().unwrap_or("").to_string();
-            (
-                ord,
-                Channel {
-                    rate_hz: rate_of(&t),
-                    name,
-                    sensor,
-                    unit: None,
-                    t,
-                    v,
-                },
-            )
-        })
-        .collect();
-    chans.sort_by_key(|(o, _)| *o);
+    // `meta/channels`: name, sensor, unit, rate, entity and instance of
+    // every channel, in the recording's channel order.
+    let meta =
+        meta.ok_or_else(|| bad("no meta/channels document (not written by emvib)".into()))?;
+    let meta: serde_json::Value = serde_json::from_str(&meta).map_err(|e| bad(e.to_string()))?;
+    let list = meta
+        .as_array()
+        .ok_or_else(|| bad("meta/channels is not a list".into()))?;
+    for r in rows.values_mut() {
+        r.sort_by_key(|(t, _)| *t);
+    }
+    let mut channels = Vec::with_capacity(list.len());
+    for ch in list {
+        let field = |k: &str| ch.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
+        let name = field("name");
+        let ent = field("entity");
+        let k = ch.get("instance").and_then(|v| v.as_u64()).unwrap_or(0) as usize;
+        let (mut t, mut v) = (Vec::new(), Vec::new());
+        for (tn, vals) in rows.get(&ent).map(|r| r.as_slice()).unwrap_or(&[]) {
+            if let Some(x) = vals.get(k) {
+                t.push(*tn as f64 * 1e-9);
+                v.push(*x);
+            }
+        }
+        let unit = field("unit");
+        let rate = ch
+            .get("rate_hz")
+            .and_then(|v| v.as_f64())
+            .unwrap_or_else(|| rate_of(&t));
+        channels.push(Channel {
+            sensor: {
+                let s = field("sensor");
+                if s.is_empty() {
+                    name.split('.').next().unwrap_or("").to_string()
+                } else {
+                    s
+                }
+            },
+            name,
+            unit: (!unit.is_empty()).then_some(unit),
+            rate_hz: rate,
+            t,
+            v,
+        });
+    }
     Ok(Recording {
-        channels: chans.into_iter().map(|(_, c)| c).collect(),
+        channels,
         provenance,
     })
 }

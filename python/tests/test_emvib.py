@@ -78,7 +78,7 @@ def test_run_channels_equal_cli_recording(tmp_path):
     assert rec["body_acc.z"].unit == "m/s²"
     assert any("sha256" in l for l in rec.provenance)
     assert back.provenance == rec.provenance
-    assert len(rec["body_acc.z"]) == 200
+    assert len(rec["body_acc.z"]) == 201  # t = 0, 1 ms, …, 200 ms (both ends)
 
 
 def test_csv_reader_matches_the_run(tmp_path):

@@ -28,13 +28,14 @@ pub fn run_flags(duration: Option<f64>, dt: Option<f64>) -> Result<Vec<String>> 
     let mut extra = Vec::new();
     if let Some(d) = duration {
         validate::positive("--duration", d)?;
-        // `{:e}` keeps any magnitude a TOML float (1e300 would be an
-        // out-of-range integer written out in full).
-        extra.push(format!("scenario.duration={d:e}"));
+        // `{:?}` writes every finite f64 as a TOML float, short and exact:
+        // 0.2, 12.0, 1e300 (`{}` would write 1e300 as a 301-digit integer),
+        // as the Python package spells the same override.
+        extra.push(format!("scenario.duration={d:?}"));
     }
     if let Some(d) = dt {
         validate::positive("--dt", d)?;
-        extra.push(format!("scenario.dt={d:e}"));
+        extra.push(format!("scenario.dt={d:?}"));
     }
     Ok(extra)
 }
