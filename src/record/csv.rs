@@ -117,6 +117,21 @@ pub fn path_for_rate(path: &Path, rate: f64, main_rate: f64) -> PathBuf {
     path.with_file_name(format!("{stem}.{}hz.csv", format_rate(rate)))
 }
 
+/// The distinct output rates of `channels`, in order of first appearance
+/// (one CSV file each).
+pub fn rates(channels: &[Channel]) -> Vec<f64> {
+    let mut rates: Vec<f64> = Vec::new();
+    for c in channels {
+        if !rates
+            .iter()
+            .any(|r| (r - c.rate_hz).abs() < 1e-9 * c.rate_hz)
+        {
+            rates.push(c.rate_hz);
+        }
+    }
+    rates
+}
+
 /// Sidecar of a CSV (or any output) `path`: `<stem>.meta.json`.
 pub fn meta_path(path: &Path) -> PathBuf {
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("out");
@@ -151,19 +166,10 @@ impl CsvSink {
         main_rate: f64,
         mut meta: serde_json::Value,
     ) -> Result<CsvSink> {
-        let mut rates: Vec<f64> = Vec::new();
-        for c in channels {
-            if !rates
-                .iter()
-                .any(|r| (r - c.rate_hz).abs() < 1e-9 * c.rate_hz)
-            {
-                rates.push(c.rate_hz);
-            }
-        }
         let mut files = Vec::new();
         let mut slot = vec![(usize::MAX, 0); channels.len()];
         let mut listing = Vec::new();
-        for r in rates {
+        for r in rates(channels) {
             let cols: Vec<usize> = (0..channels.len())
                 .filter(|&c| (channels[c].rate_hz - r).abs() < 1e-9 * r)
                 .collect();

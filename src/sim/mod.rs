@@ -421,16 +421,7 @@ pub fn run_with(
     // The CSV's sidecar and its files of other rates are outputs too.
     if let Some(p) = &opts.csv {
         claimed.claim(&crate::record::csv::meta_path(p), "--csv (its .meta.json)")?;
-        let mut rates: Vec<f64> = Vec::new();
-        for c in &sensors.channels {
-            if !rates
-                .iter()
-                .any(|r| (r - c.rate_hz).abs() < 1e-9 * c.rate_hz)
-            {
-                rates.push(c.rate_hz);
-            }
-        }
-        for r in rates {
+        for r in crate::record::csv::rates(&sensors.channels) {
             let q = crate::record::csv::path_for_rate(p, r, sc.output_rate_hz);
             if q != *p {
                 claimed.claim(&q, "--csv (the file of another rate)")?;
