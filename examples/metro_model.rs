@@ -1250,7 +1250,7 @@ point = {pt}
     };
     t.push_str("# ---------------------------------------------------------------------------\n# Spectra (Welch, 0.5 s Hann segments after the start-up) and the pinion's time-frequency\n# map, with the 12x rotor and mesh (16x rotor) lines: emvib run ... --plots DIR.\n");
     t.push_str(&trace);
-    let lines = "lines = [\n  { trace = \"rotor\", order = 12.0, label = \"12x rotor\" },\n  { trace = \"rotor\", order = 16.0, label = \"mesh 16x rotor\" },\n]\n\n";
+    let lines = "lines = [\n  { orders = { rotor = 12.0 }, label = \"12x rotor\" },\n  { orders = { rotor = 16.0 }, label = \"mesh 16x rotor\" },\n]\n\n";
     let mut spectra: Vec<(&str, Vec<String>, f64)> = vec![
         (
             "frame_lateral",
@@ -1303,7 +1303,7 @@ point = {pt}
     }
     let _ = write!(
         t,
-        "[analysis.spectrograms.pinion_vertical]\nchannel = \"pn1_acc.z\"\nsegment_s = 0.2\noverlap = 0.75\nf_max_hz = 1000.0\nrange_db = 80.0\n{lines}"
+        "[analysis.spectrograms.pinion_vertical]\nchannel = \"pn1_acc.z\"\nscaling = \"psd\"\nsegment_s = 0.2\noverlap = 0.75\nf_max_hz = 1000.0\nrange_db = 80.0\n{lines}"
     );
     t.push_str("# Switches (all on by default): --set switches.track=false runs on a perfect\n# track, --set switches.traction=false switches the drives off (power off).\n[switches]\n\n");
     let _ = write!(

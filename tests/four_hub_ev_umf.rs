@@ -152,7 +152,7 @@ fn launch(umf: bool) -> LaunchMeans {
         format!("drive.umf={umf}"),
         "scenario.dt=1e-4".into(),
         "scenario.output_rate_hz=10000".into(),
-        "spectrograms=[]".into(),
+        "analysis.spectrograms={}".into(),
         format!("scenario.duration={T1}"),
     ]
     .into();

@@ -3,7 +3,9 @@
 //! numpy reads; every channel starts at t = 0 and ends at the last simulated
 //! instant; a one-sided force keeps its sign within the filter's ripple;
 //! `ride` equals the metrics computed from `run`'s output; runs with
-//! overrides never reuse the default output name.
+//! overrides never reuse the default output name; `[analysis]` spectra and
+//! maps find a sine where it is, in the files and in the recording, and every
+//! shipped model's `[analysis]` resolves against its channels.
 
 mod common;
 use common::*;
@@ -396,4 +398,148 @@ fn overrides_never_reuse_the_default_output_name() {
     // The same overrides give the same name (a rerun replaces its own variant).
     let a2 = quarter_car(&["elements.suspension.stiffness=25e3"]);
     assert_eq!(emvib::record::default_output(&a2, "rrd"), pa);
+}
+
+/// A quarter car on a 20 Hz road sine with one spectrum and one amplitude map.
+fn analysed_quarter_car(d: &std::path::Path) -> std::path::PathBuf {
+    let p = d.join("qc_analysis.toml");
+    let text = format!(
+        "extends = {:?}\n\
+         [model]\nname = \"qc_analysis\"\n\
+         [analysis.traces.road]\nchannel = \"road_z\"\nhz_per_unit = 1.0\n\
+         [analysis.spectra.body]\nchannels = [\"body_acc.z\"]\nstart_s = 0.5\nsegment_s = 0.5\n\
+         [analysis.spectrograms.body]\nchannel = \"body_acc.z\"\nscaling = \"amplitude\"\n\
+         segment_s = 0.25\noverlap = 0.5\nf_max_hz = 200.0\n",
+        repo("models/quarter_car.toml")
+    );
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn analysis_spectra_and_maps_find_the_sine() {
+    let d = tmpdir("analysis");
+    let model = analysed_quarter_car(&d);
+    let plots = d.join("plots");
+    let rrd = d.join("qc.rrd");
+    let csv = d.join("qc.csv");
+    let (c, msg) = emvib(&[
+        "run",
+        model.to_str().unwrap(),
+        "--quiet",
+        "--duration",
+        "1.5",
+        "--set",
+        "scenario.excitation.signal.frequency_hz=20",
+        "--plots",
+        plots.to_str().unwrap(),
+        "--out",
+        rrd.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{msg}");
+    for f in ["spectrum_body.png", "stft_body.png"] {
+        assert!(plots.join(f).is_file(), "{f} missing: {msg}");
+    }
+    // Spectrum: the PSD peak (above 0 Hz) on the 20 Hz bin (2 Hz bins).
+    let spec = std::fs::read_to_string(plots.join("spectrum_body.csv")).unwrap();
+    let mut rows = spec.lines();
+    assert_eq!(rows.next().unwrap(), "channel,freq_hz,psd [(m/s²)²/Hz]");
+    let (mut f_pk, mut p_pk) = (0.0, 0.0);
+    for r in rows {
+        let v: Vec<&str> = r.split(',').collect();
+        assert_eq!(v[0], "body_acc.z");
+        let (f, p): (f64, f64) = (v[1].parse().unwrap(), v[2].parse().unwrap());
+        if f > 0.0 && p > p_pk {
+            (f_pk, p_pk) = (f, p);
+        }
+    }
+    assert!((f_pk - 20.0).abs() < 1e-6, "spectrum peak at {f_pk} Hz");
+    // Map: in the last column the largest cell is the 20 Hz bin (4 Hz bins)
+    // and reads the sine's amplitude, measured here from the CSV channel
+    // over the same 0.25 s (a whole number of periods).
+    let map = std::fs::read_to_string(plots.join("stft_body.csv")).unwrap();
+    let mut rows = map.lines();
+    assert_eq!(rows.next().unwrap(), "time_s,freq_hz,amplitude [m/s²]");
+    let cells: Vec<(f64, f64, f64)> = rows
+        .map(|r| {
+            let v: Vec<f64> = r.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1], v[2])
+        })
+        .collect();
+    let t_last = cells.iter().map(|c| c.0).fold(0.0, f64::max);
+    let last: Vec<&(f64, f64, f64)> = cells.iter().filter(|c| c.0 == t_last).collect();
+    let pk = last.iter().max_by(|a, b| a.2.total_cmp(&b.2)).unwrap();
+    assert!((pk.1 - 20.0).abs() < 1e-6, "map peak at {} Hz", pk.1);
+    let data = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = data.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = head
+        .iter()
+        .position(|h| h.starts_with("body_acc.z"))
+        .unwrap();
+    let tail: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[k])
+        })
+        .filter(|(t, _)| (t_last - 0.125..t_last + 0.125).contains(t))
+        .collect();
+    let mean = tail.iter().map(|x| x.1).sum::<f64>() / tail.len() as f64;
+    let rms = (tail.iter().map(|x| (x.1 - mean).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
+    let amp = rms * std::f64::consts::SQRT_2;
+    println!(
+        "map peak {:.4} m/s², sine amplitude from the channel {amp:.4} m/s²",
+        pk.2
+    );
+    assert!((pk.2 / amp - 1.0).abs() < 0.01, "{} vs {amp}", pk.2);
+    // The recording holds both images.
+    let cs = chunks(&rrd);
+    for e in ["/analysis/spectrum/body", "/analysis/stft/body"] {
+        assert!(
+            cs.iter()
+                .any(|(bp, c)| !bp && c.entity_path().to_string() == e),
+            "no {e} in the recording"
+        );
+    }
+}
+
+#[test]
+fn every_shipped_analysis_resolves_and_old_maps_are_refused() {
+    let mut planned = 0;
+    for e in std::fs::read_dir(repo("models")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().and_then(|x| x.to_str()) != Some("toml") {
+            continue;
+        }
+        let m = Arc::new(emvib::model::load(&p, &[]).unwrap());
+        let Some(a) = m.desc.analysis.clone() else {
+            continue;
+        };
+        let (w, _, _) = emvib::sim::prepare(m, false).unwrap();
+        let sensors = emvib::sensor::SensorSet::new(&w).unwrap();
+        let plan = emvib::analysis::plan(&a, &sensors.channels)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(!plan.spectra.is_empty() || !plan.maps.is_empty());
+        planned += 1;
+    }
+    println!("{planned} shipped models with [analysis] resolved");
+    assert!(planned >= 8, "{planned}");
+    let d = tmpdir("old_maps");
+    let old = d.join("old.toml");
+    std::fs::write(
+        &old,
+        format!(
+            "extends = {:?}\n[[spectrograms]]\nchannel = \"body_acc.z\"\nwindow_s = 0.1\n",
+            repo("models/quarter_car.toml")
+        ),
+    )
+    .unwrap();
+    let (c, msg) = emvib(&["check", old.to_str().unwrap()]);
+    assert_eq!(c, 2, "{msg}");
+    assert!(
+        msg.contains("old.toml") && msg.contains("[analysis.spectrograms.NAME]"),
+        "{msg}"
+    );
 }

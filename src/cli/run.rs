@@ -39,9 +39,8 @@ pub struct RunCmd {
     /// rates in FILE.<rate>hz.csv; provenance in FILE.meta.json).
     #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
-    /// Write the `[analysis]` spectra and spectrograms and the
-    /// `[[spectrograms]]` maps as PNG files, with the numbers behind each
-    /// as CSV, into this folder.
+    /// Write the `[analysis]` spectra and time-frequency maps as PNG files,
+    /// with the numbers behind each as CSV, into this folder.
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
     /// Start from the URDF pose instead of static equilibrium.

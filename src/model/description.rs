@@ -51,10 +51,10 @@ pub struct Description {
     /// ([`crate::machines::hub_pmsm::SharedDriveDesc`]; default: none).
     #[serde(default)]
     pub drive: Option<crate::machines::hub_pmsm::SharedDriveDesc>,
-    /// Time–frequency maps of recorded channels written after a run
-    /// ([`crate::record::spectrogram::SpectrogramDesc`]; default: none).
+    /// The former `[[spectrograms]]` maps, now `[analysis.spectrograms.NAME]`:
+    /// read only to refuse them with the migration (see [`crate::analysis`]).
     #[serde(default)]
-    pub spectrograms: Vec<crate::record::spectrogram::SpectrogramDesc>,
+    pub spectrograms: Option<toml::Value>,
     /// Base description this file extends (resolved by
     /// [`crate::model::load`]: tables merge key by key, a table with a
     /// `type` and every other value replace; default: none).

@@ -155,6 +155,17 @@ pub fn no_nan(table: &toml::Table, origin: &std::path::Path, text: Option<&str>)
 
 /// Checks on a built model that the solver would otherwise meet unchecked.
 pub fn model(m: &Model) -> Result<()> {
+    if m.desc.spectrograms.is_some() {
+        return Err(Error::input(
+            &m.path,
+            "[[spectrograms]] is now [analysis.spectrograms.NAME] (one time-frequency facility): \
+             move each map there with scaling = \"amplitude\", window_s → segment_s, \
+             dynamic_range_db → range_db, speed_channel + pole_pairs and switching_channel → \
+             [analysis.traces.fc] (pole_pairs) and [analysis.traces.fs] (hz_per_unit = 1.0, stepwise = true), \
+             lines { fs = m, fc = [k…] } → { orders = { fs = m, fc = [k…] } }; see the README section \"Spectra and maps\""
+                .to_string(),
+        ));
+    }
     let name = &m.name;
     if name.is_empty()
         || name.starts_with('.')

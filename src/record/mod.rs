@@ -10,7 +10,6 @@ pub mod output;
 pub mod plot;
 pub mod rerun_out;
 pub mod sink;
-pub mod spectrogram;
 
 use crate::model::Model;
 use sha2::{Digest, Sha256};

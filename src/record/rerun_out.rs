@@ -13,7 +13,7 @@
 //! - `meta/channels`: a static JSON document listing every channel (name,
 //!   unit, rate, entity, instance, filter delay), `provenance` the run's
 //!   provenance (emvib version, file hashes, overrides, seed, dt).
-//! - maps and spectra as static images (`spectrograms/…`, `analysis/…`).
+//! - maps and spectra as static images (`analysis/stft/…`, `analysis/spectrum/…`).
 //! - a blueprint ([`crate::record::blueprint`]) made for the model.
 //!
 //! Samples are buffered per group and sent as one chunk per group once a

@@ -80,7 +80,7 @@ pub struct RunOptions {
     pub progress: bool,
     pub quiet: bool,
     /// Folder for the PNG files (and the numbers behind them, CSV) of
-    /// `[analysis]` and `[[spectrograms]]` (default: none).
+    /// `[analysis]` (default: none).
     pub plots: Option<PathBuf>,
     /// Track the largest loop-closure error over the run.
     pub loop_error: bool,
@@ -323,7 +323,7 @@ fn provenance_json(model: &Model, lines: &[String], equilibrium: bool) -> serde_
     })
 }
 
-/// The sinks of a run, in finishing order: maps and analysis (they publish
+/// The sinks of a run, in finishing order: the analysis (it publishes
 /// images), the caller's extra sinks, CSV, the recording (stores the images).
 /// A new sink is one more `push` here.
 fn build_sinks(
@@ -338,15 +338,6 @@ fn build_sinks(
     let delays: Vec<f64> = (0..ch.len()).map(|c| sensors.delay(c)).collect();
     let wants_maps = opts.rrd.is_some() || opts.plots.is_some();
     let mut sinks = Sinks::default();
-    if wants_maps && !model.desc.spectrograms.is_empty() {
-        sinks.push(Box::new(crate::record::spectrogram::MapsSink::new(
-            &model.desc.spectrograms,
-            ch,
-            opts.plots.clone(),
-            opts.quiet,
-            &model.path,
-        )?));
-    }
     if let (Some(a), true) = (&model.desc.analysis, wants_maps) {
         sinks.push(Box::new(crate::analysis::AnalysisSink::new(
             a,
