@@ -387,6 +387,136 @@ pub fn run(
     run_with(model, opts, stop, Vec::new())
 }
 
+/// The scenario's excitation signal on its input (none without
+/// `[scenario.excitation]`).
+fn excitation(model: &Model, w: &World) -> Result<Option<Signal>> {
+    let sc = &model.desc.scenario;
+    Ok(match &sc.excitation {
+        None => None,
+        Some(ex) => {
+            let k = w
+                .inputs
+                .iter()
+                .position(|i| i.name == ex.input)
+                .ok_or_else(|| {
+                    Error::input(
+                        &model.path,
+                        format!(
+                            "scenario.excitation.input = '{}': no such entry in [inputs]",
+                            ex.input
+                        ),
+                    )
+                })?;
+            if matches!(w.inputs[k].kind, InputKind::Prescribed { .. }) {
+                return Err(Error::input(
+                    &model.path,
+                    "scenario.excitation: prescribed-motion inputs are driven by `emvib frf --verify`, not by a run",
+                ));
+            }
+            Some(Signal::new(ex.signal.clone(), k, sc.seed, sc.duration))
+        }
+    })
+}
+
+/// Largest loop-closure error of the world's constraints.
+fn loop_error(w: &World) -> f64 {
+    w.constraint_errors()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// What the step loop reads: the excitation, the options, the stop flag,
+/// the scenario and the run's start time.
+struct LoopInputs<'a> {
+    signal: Option<&'a Signal>,
+    opts: &'a RunOptions,
+    stop: Option<&'a AtomicBool>,
+    sc: &'a crate::model::description::ScenarioDesc,
+    t0: std::time::Instant,
+}
+
+/// The step loop's account: steps done, what stopped it, the largest loop
+/// error and the time spent in the sinks.
+struct StepLoop {
+    steps: u64,
+    failure: Option<Error>,
+    interrupted: bool,
+    max_loop: f64,
+    sink_s: f64,
+}
+
+impl StepLoop {
+    /// Steps the world to the scenario's end (or a failure, a write error or
+    /// the stop flag), feeding every step's samples and the display-rate
+    /// poses to the sinks.
+    fn run(
+        &mut self,
+        w: &mut World,
+        sensors: &mut SensorSet,
+        sinks: &mut Sinks,
+        dog: &mut watchdog::Watchdog,
+        inputs: &LoopInputs,
+    ) {
+        let sc = inputs.sc;
+        let n_steps = (sc.duration / sc.dt).round() as u64;
+        let display_every = ((1.0 / sc.display_rate_hz) / sc.dt).round().max(1.0) as u64;
+        let mut bar: Option<indicatif::ProgressBar> = None;
+        let mut write_err = None;
+        for step in 0..n_steps {
+            if self.failure.is_some() {
+                break;
+            }
+            if inputs.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                self.interrupted = true;
+                break;
+            }
+            if let Some(sig) = inputs.signal {
+                let (v, d) = sig.eval(w.t, inputs.sc.duration);
+                w.input_values[sig.input] = v;
+                w.input_rates[sig.input] = d;
+                w.update_excitation();
+            }
+            if let Err(e) = w.step().and_then(|_| dog.after_step(w)) {
+                self.failure = Some(e);
+                break;
+            }
+            self.steps += 1;
+            if inputs.opts.loop_error {
+                self.max_loop = self.max_loop.max(loop_error(w));
+            }
+            sensors.sample(w);
+            let ts = std::time::Instant::now();
+            sensors.decimate_at(|c, t, v| {
+                if let Err(e) = sinks.sample(c, t, v) {
+                    write_err.get_or_insert(e);
+                }
+            });
+            if (step + 1) % display_every == 0 && write_err.is_none() {
+                if let Err(e) = sinks.poses(w.t, w.body_states()) {
+                    write_err = Some(e);
+                }
+            }
+            self.sink_s += ts.elapsed().as_secs_f64();
+            if let Some(e) = write_err.take() {
+                self.failure = Some(e);
+                break;
+            }
+            if inputs.opts.progress && bar.is_none() && inputs.t0.elapsed().as_secs_f64() > 1.0 {
+                bar = Some(progress_bar(inputs.sc.duration));
+            }
+            if let Some(b) = &bar {
+                if step % 256 == 0 {
+                    b.set_position((w.t * 1000.0).round() as u64);
+                    b.set_message(format!("{:.3} s of {:.3} s", w.t, inputs.sc.duration));
+                }
+            }
+        }
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
 /// [`run`] with extra sinks fed beside the outputs of `opts` (e.g. the ride
 /// statistics of [`ride`]).
 pub fn run_with(
@@ -425,31 +555,7 @@ pub fn run_with(
     provenance.push(format!("equilibrium {}", equilibrium));
 
     // Excitation signal.
-    let signal = match &sc.excitation {
-        None => None,
-        Some(ex) => {
-            let k = w
-                .inputs
-                .iter()
-                .position(|i| i.name == ex.input)
-                .ok_or_else(|| {
-                    Error::input(
-                        &model.path,
-                        format!(
-                            "scenario.excitation.input = '{}': no such entry in [inputs]",
-                            ex.input
-                        ),
-                    )
-                })?;
-            if matches!(w.inputs[k].kind, InputKind::Prescribed { .. }) {
-                return Err(Error::input(
-                    &model.path,
-                    "scenario.excitation: prescribed-motion inputs are driven by `emvib frf --verify`, not by a run",
-                ));
-            }
-            Some(Signal::new(ex.signal.clone(), k, sc.seed, sc.duration))
-        }
-    };
+    let signal = excitation(&model, &w)?;
 
     let mem = opts.keep_channels.then(|| {
         let n = sensors.channels.len();
@@ -466,20 +572,10 @@ pub fn run_with(
     }
     let mut sinks = build_sinks(&model, opts, &sensors, &provenance, equilibrium, extra)?;
     sinks.timed = opts.time_sinks;
-    let n_steps = (sc.duration / sc.dt).round() as u64;
-    let display_every = ((1.0 / sc.display_rate_hz) / sc.dt).round().max(1.0) as u64;
     let t0 = std::time::Instant::now();
     let mut sink_s = 0.0;
-    let mut bar: Option<indicatif::ProgressBar> = None;
     let mut failure = None;
-    let mut interrupted = false;
-    let mut steps = 0;
     let mut max_loop = 0.0f64;
-    let loop_error = |w: &World| {
-        w.constraint_errors()
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-    };
     if opts.loop_error {
         max_loop = loop_error(&w);
     }
@@ -502,62 +598,28 @@ pub fn run_with(
         failure = Some(e);
     }
     let mut dog = watchdog::Watchdog::new(&w).with_step_check(limit.as_ref());
-    for step in 0..n_steps {
-        if failure.is_some() {
-            break;
-        }
-        if stop
-            .as_ref()
-            .map(|s| s.load(Ordering::Relaxed))
-            .unwrap_or(false)
-        {
-            interrupted = true;
-            break;
-        }
-        if let Some(sig) = &signal {
-            let (v, d) = sig.eval(w.t, sc.duration);
-            w.input_values[sig.input] = v;
-            w.input_rates[sig.input] = d;
-            w.update_excitation();
-        }
-        if let Err(e) = w.step().and_then(|_| dog.after_step(&mut w)) {
-            failure = Some(e);
-            break;
-        }
-        steps += 1;
-        if opts.loop_error {
-            max_loop = max_loop.max(loop_error(&w));
-        }
-        sensors.sample(&w);
-        let ts = std::time::Instant::now();
-        sensors.decimate_at(|c, t, v| {
-            if let Err(e) = sinks.sample(c, t, v) {
-                write_err.get_or_insert(e);
-            }
-        });
-        if (step + 1) % display_every == 0 && write_err.is_none() {
-            if let Err(e) = sinks.poses(w.t, w.body_states()) {
-                write_err = Some(e);
-            }
-        }
-        sink_s += ts.elapsed().as_secs_f64();
-        if let Some(e) = write_err.take() {
-            failure = Some(e);
-            break;
-        }
-        if opts.progress && bar.is_none() && t0.elapsed().as_secs_f64() > 1.0 {
-            bar = Some(progress_bar(sc.duration));
-        }
-        if let Some(b) = &bar {
-            if step % 256 == 0 {
-                b.set_position((w.t * 1000.0).round() as u64);
-                b.set_message(format!("{:.3} s of {:.3} s", w.t, sc.duration));
-            }
-        }
-    }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let mut lp = StepLoop {
+        steps: 0,
+        failure,
+        interrupted: false,
+        max_loop,
+        sink_s,
+    };
+    let inputs = LoopInputs {
+        signal: signal.as_ref(),
+        opts,
+        stop: stop.as_deref(),
+        sc: &sc,
+        t0,
+    };
+    lp.run(&mut w, &mut sensors, &mut sinks, &mut dog, &inputs);
+    let StepLoop {
+        steps,
+        mut failure,
+        interrupted,
+        max_loop,
+        mut sink_s,
+    } = lp;
     let mut warnings = Vec::new();
     if let (Some(m), None) = (&dog.step_warning, &failure) {
         if !opts.quiet {
