@@ -1,5 +1,6 @@
 //! Outputs a viewer, a script and a newcomer can use: the recording carries
-//! a blueprint and every channel's unit; CSV files have one header row that
+//! a blueprint (one view per subsystem and unit, each channel in one) and
+//! every channel's unit; CSV files have one header row that
 //! numpy reads; every channel starts at t = 0 and ends at the last simulated
 //! instant; a one-sided force keeps its sign within the filter's ripple;
 //! `ride` equals the metrics computed from `run`'s output; runs with
@@ -117,6 +118,49 @@ fn recording_has_blueprint_units_and_the_full_time_axis() {
             classes.iter().any(|c| c == class),
             "blueprint lacks a {class} view"
         );
+    }
+    // Views per unit select their instances of the shared-time entities:
+    // every `visible_series` override shows exactly the members in the view's
+    // unit, so each channel is shown in one view.
+    let vis_id = rerun::SeriesLines::descriptor_visible_series().component;
+    let mut overrides: Vec<(String, Vec<bool>)> = Vec::new();
+    for (_, c) in cs.iter().filter(|(b, _)| *b) {
+        for row in c.iter_slices::<bool>(vis_id) {
+            overrides.push((c.entity_path().to_string(), row.iter().collect()));
+        }
+    }
+    println!("visible_series overrides: {overrides:?}");
+    let meta_bp: serde_json::Value = serde_json::from_str(&text_of(&cs, "/meta/channels")).unwrap();
+    let mut shown_in: HashMap<String, Vec<usize>> = HashMap::new();
+    for (path, vis) in &overrides {
+        let ent = path
+            .split("/overrides/")
+            .nth(1)
+            .and_then(|p| p.split("/visualizers/").next())
+            .unwrap();
+        let units: Vec<&str> = meta_bp
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["entity"] == ent && vis[c["instance"].as_u64().unwrap() as usize])
+            .map(|c| c["unit"].as_str().unwrap())
+            .collect();
+        assert!(!units.is_empty(), "{path}: a view showing nothing");
+        assert!(
+            units.iter().all(|u| *u == units[0]),
+            "{path}: units {units:?} in one view"
+        );
+        let n = shown_in
+            .entry(ent.to_string())
+            .or_insert(vec![0; vis.len()]);
+        for (k, v) in vis.iter().enumerate() {
+            n[k] += *v as usize;
+        }
+    }
+    for ch in meta_bp.as_array().unwrap() {
+        let ent = ch["entity"].as_str().unwrap();
+        let k = ch["instance"].as_u64().unwrap() as usize;
+        assert_eq!(shown_in[ent][k], 1, "{}: shown in one view", ch["name"]);
     }
     // rerun's ContainerKind: 1 tabs, 2 horizontal, 3 vertical, 4 grid.
     assert!(kinds.contains(&4), "the signals are laid out in a grid");

@@ -4,7 +4,7 @@
 //!
 //! `.rrd`: the `meta/channels` document lists every channel with its name,
 //! sensor, unit, rate, and the signal entity and instance holding it
-//! (`signals/<subsystem>/<unit>_<rate>hz`, one value per channel in each
+//! (`signals/<subsystem>/<rate>hz`, one value per channel in each
 //! row); times are the `sim_time` timeline (stored by rerun as integer
 //! nanoseconds), values as written (f64, exact); the `provenance` text
 //! document gives the provenance lines. CSV: units from the `name [unit]`

@@ -5,7 +5,9 @@
 //!   with the provenance and notes below it;
 //! - right, a grid with one container per subsystem (body, each corner or
 //!   indexed unit, drive and loads), each holding one time-series view per
-//!   unit (one axis per unit; all rates of that unit together);
+//!   unit (one axis per unit; all rates of that unit together): the view
+//!   takes the subsystem's entities and shows only the instances in that
+//!   unit (a `SeriesLines` `visible_series` override per entity);
 //! - maps and spectra (images logged at the end of the run) in a grid of
 //!   their own, one view each.
 //!
@@ -14,6 +16,7 @@
 
 use crate::model::Model;
 use crate::record::layout::Group;
+use rerun::SeriesLines;
 use rerun::blueprint::{
     Blueprint, BlueprintActivation, ContainerLike, Grid, Horizontal, Spatial2DView, Spatial3DView,
     TextDocumentView, TimeSeriesView, Vertical,
@@ -48,22 +51,29 @@ pub fn build(model: &Model, groups: &[Group], images: &[String], texts: &[String
     for s in &subs {
         let mut units: Vec<&str> = Vec::new();
         for g in groups.iter().filter(|g| g.subsystem == *s) {
-            if !units.contains(&g.unit) {
-                units.push(g.unit);
+            for u in &g.units {
+                if !units.contains(u) {
+                    units.push(u);
+                }
             }
         }
         let views: Vec<ContainerLike> = units
             .iter()
             .map(|u| {
-                let ents: Vec<String> = groups
-                    .iter()
-                    .filter(|g| g.subsystem == *s && g.unit == *u)
-                    .map(|g| format!("/{}", g.entity))
-                    .collect();
                 let label = if u.is_empty() { "1" } else { u };
-                TimeSeriesView::new(format!("{s} [{label}]"))
-                    .with_contents(ents)
-                    .into()
+                let mut view = TimeSeriesView::new(format!("{s} [{label}]"));
+                let mut ents = Vec::new();
+                for g in groups
+                    .iter()
+                    .filter(|g| g.subsystem == *s && g.units.contains(u))
+                {
+                    let ent = format!("/{}", g.entity);
+                    let shown =
+                        SeriesLines::new().with_visible_series(g.units.iter().map(|x| x == u));
+                    view = view.with_override(ent.as_str(), &shown);
+                    ents.push(ent);
+                }
+                view.with_contents(ents).into()
             })
             .collect();
         boxes.push(Vertical::new(views).with_name(s.to_string()).into());

@@ -1,9 +1,11 @@
 //! How a run's channels are laid out in a recording: each channel belongs to
 //! a *subsystem* (the vehicle body, a corner or an indexed unit such as a
 //! bogie, axle or drive, or the drive and loads without an index), read from
-//! its sensor name. Channels of one subsystem, rate and unit form a *group*:
-//! one entity `signals/<subsystem>/<unit>_<rate>hz` whose rows hold one
-//! value per channel (a multi-instance scalar), sharing one time column.
+//! its sensor name. Channels of one subsystem and rate form a *group*: one
+//! entity `signals/<subsystem>/<rate>hz` whose rows hold one value per
+//! channel (a multi-instance scalar), sharing one time column whatever their
+//! units (the blueprint shows each unit in a view of its own by selecting
+//! instances; [`crate::record::blueprint`]).
 //!
 //! Subsystem rule, on the `_`-separated tokens of the sensor name: a corner
 //! token (`fl`, `fr`, `rl`, `rr`, `lf`, `lr`, `rf`, `ml`, `mr`, and
@@ -72,10 +74,11 @@ fn rate_token(r: f64) -> String {
 pub struct Group {
     pub entity: String,
     pub subsystem: String,
-    pub unit: &'static str,
     pub rate_hz: f64,
     /// Channel indices, ascending.
     pub members: Vec<usize>,
+    /// Unit of each member.
+    pub units: Vec<&'static str>,
 }
 
 /// Groups of `channels` (in order of first appearance).
@@ -83,23 +86,20 @@ pub fn groups(channels: &[Channel]) -> Vec<Group> {
     let mut out: Vec<Group> = Vec::new();
     for (c, ch) in channels.iter().enumerate() {
         let sub = subsystem(&ch.sensor, ch.motion);
-        let hit = out.iter_mut().find(|g| {
-            g.subsystem == sub
-                && g.unit == ch.unit
-                && (g.rate_hz - ch.rate_hz).abs() < 1e-9 * ch.rate_hz
-        });
+        let hit = out
+            .iter_mut()
+            .find(|g| g.subsystem == sub && (g.rate_hz - ch.rate_hz).abs() < 1e-9 * ch.rate_hz);
         match hit {
-            Some(g) => g.members.push(c),
+            Some(g) => {
+                g.members.push(c);
+                g.units.push(ch.unit);
+            }
             None => out.push(Group {
-                entity: format!(
-                    "signals/{sub}/{}_{}hz",
-                    unit_token(ch.unit),
-                    rate_token(ch.rate_hz)
-                ),
+                entity: format!("signals/{sub}/{}hz", rate_token(ch.rate_hz)),
                 subsystem: sub,
-                unit: ch.unit,
                 rate_hz: ch.rate_hz,
                 members: vec![c],
+                units: vec![ch.unit],
             }),
         }
     }

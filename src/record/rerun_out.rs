@@ -3,9 +3,9 @@
 //! Layout (see [`crate::record::layout`]):
 //! - `vehicle/<body>`: the body's pose at the display rate (the ground,
 //!   `vehicle/world`, has none); `vehicle/<body>/visual_<k>` its static shapes.
-//! - `signals/<subsystem>/<unit>_<rate>hz`: the channels of one subsystem,
-//!   unit and rate as one multi-instance scalar series on the `sim_time`
-//!   timeline (one value per channel in each row, one shared time column).
+//! - `signals/<subsystem>/<rate>hz`: the channels of one subsystem and rate
+//!   as one multi-instance scalar series on the `sim_time` timeline (one
+//!   value per channel in each row, one shared time column).
 //!   Each of these entities carries, static, the series names the viewer
 //!   shows (`SeriesLines` names `name [unit]`) and two `AnyValues` text
 //!   components, `emvib:channel` and `emvib:unit`, one entry per instance, so
