@@ -137,73 +137,25 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf> {
     let joint_lines = element_lines(text, "joint");
     let inertial_present = links_with_inertial(text);
     let mut warnings = Vec::new();
-    let at = |kind: &str, name: &str, lines: &HashMap<String, usize>| -> String {
-        match lines.get(name) {
-            Some(l) => format!("line {l}: {kind} '{name}'"),
-            None => format!("{kind} '{name}'"),
-        }
-    };
 
     // Links.
     let mut links = Vec::with_capacity(robot.links.len());
     let mut seen = HashMap::new();
     for l in &robot.links {
-        let where_ = at("link", &l.name, &link_lines);
+        let where_ = located("link", &l.name, &link_lines);
         if seen.insert(l.name.clone(), ()).is_some() {
             return Err(Error::input(path, format!("{where_}: duplicate link name")));
         }
         let massless = !inertial_present.contains_key(&l.name);
-        let i = &l.inertial.inertia;
-        let x_link_inertial = pose_from_xyz_rpy(l.inertial.origin.xyz.0, l.inertial.origin.rpy.0);
-        let r = DMat3::from_quat(x_link_inertial.rotation);
-        let i_inertial = inertia_matrix(i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz);
-        let inertia = r * i_inertial * r.transpose();
-        let mass = l.inertial.mass.value;
-        if !massless {
-            check_inertia(path, &where_, mass, i_inertial)?;
-        }
-        let mut visuals = Vec::new();
-        for v in &l.visual {
-            let x = pose_from_xyz_rpy(v.origin.xyz.0, v.origin.rpy.0);
-            let rgba = v
-                .material
-                .as_ref()
-                .and_then(|m| m.color.as_ref())
-                .map(|c| c.rgba.0);
-            let shape = match &v.geometry {
-                urdf_rs::Geometry::Box { size } => Shape::Box { size: size.0 },
-                urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                    radius: *radius,
-                    length: *length,
-                },
-                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-                urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-                    radius: *radius,
-                    length: *length,
-                },
-                urdf_rs::Geometry::Mesh { filename, .. } => {
-                    warnings.push(format!(
-                        "{}: {where_}: mesh '{filename}' is not shown in the 3D view (use box, cylinder or sphere visuals)",
-                        path.display()
-                    ));
-                    continue;
-                }
-            };
-            visuals.push(Visual {
-                x_link_visual: x,
-                shape,
-                rgba,
-            });
-        }
-        links.push(UrdfLink {
-            name: l.name.clone(),
-            mass: if massless { 0.0 } else { mass },
-            com: DVec3::from_array(l.inertial.origin.xyz.0),
-            inertia: if massless { DMat3::ZERO } else { inertia },
+        let line = link_lines.get(&l.name).copied().unwrap_or(0);
+        links.push(convert_link(
+            l,
+            path,
+            &where_,
             massless,
-            visuals,
-            line: link_lines.get(&l.name).copied().unwrap_or(0),
-        });
+            line,
+            &mut warnings,
+        )?);
     }
     if links.is_empty() {
         return Err(Error::input(path, "the URDF has no <link>"));
@@ -218,74 +170,16 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf> {
     let mut joints = Vec::with_capacity(robot.joints.len());
     let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
     for j in &robot.joints {
-        let where_ = at("joint", &j.name, &joint_lines);
+        let where_ = located("joint", &j.name, &joint_lines);
         if joints.iter().any(|o: &UrdfJoint| o.name == j.name) {
             return Err(Error::input(
                 path,
                 format!("{where_}: duplicate joint name"),
             ));
         }
-        let parent = *index.get(j.parent.link.as_str()).ok_or_else(|| {
-            Error::input(
-                path,
-                format!("{where_}: parent link '{}' does not exist", j.parent.link),
-            )
-        })?;
-        let child = *index.get(j.child.link.as_str()).ok_or_else(|| {
-            Error::input(
-                path,
-                format!("{where_}: child link '{}' does not exist", j.child.link),
-            )
-        })?;
-        if parent == child {
-            return Err(Error::input(
-                path,
-                format!("{where_}: a link cannot be its own parent"),
-            ));
-        }
-        let kind = match j.joint_type {
-            urdf_rs::JointType::Fixed => JointKind::Fixed,
-            urdf_rs::JointType::Revolute => JointKind::Revolute,
-            urdf_rs::JointType::Continuous => JointKind::Continuous,
-            urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-            urdf_rs::JointType::Floating => JointKind::Floating,
-            urdf_rs::JointType::Planar => JointKind::Planar,
-            urdf_rs::JointType::Spherical => JointKind::Spherical,
-        };
-        let a = DVec3::from_array(j.axis.xyz.0);
-        let needs_axis = matches!(
-            kind,
-            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic | JointKind::Planar
-        );
-        if needs_axis && !(a.length() > 1e-9 && a.is_finite()) {
-            return Err(Error::input(
-                path,
-                format!("{where_}: <axis xyz> must be a non-zero vector"),
-            ));
-        }
-        let axis = if a.length() > 1e-9 {
-            a.normalize()
-        } else {
-            DVec3::X
-        };
-        let limit = match kind {
-            JointKind::Revolute | JointKind::Prismatic => {
-                let (lo, hi) = (j.limit.lower, j.limit.upper);
-                if lo.is_finite() && hi.is_finite() && lo < hi {
-                    Some((lo, hi))
-                } else {
-                    None
-                }
-            }
-            _ => None,
-        };
-        let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
-        if !(damping >= 0.0 && damping.is_finite()) {
-            return Err(Error::input(
-                path,
-                format!("{where_}: <dynamics damping> must be ≥ 0"),
-            ));
-        }
+        let line = joint_lines.get(&j.name).copied().unwrap_or(0);
+        let joint = convert_joint(j, path, &where_, &index, line)?;
+        let child = joint.child;
         if let Some(prev) = parent_joint[child] {
             return Err(Error::input(
                 path,
@@ -297,20 +191,192 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf> {
             ));
         }
         parent_joint[child] = Some(joints.len());
-        joints.push(UrdfJoint {
-            name: j.name.clone(),
-            kind,
-            parent,
-            child,
-            x_parent_joint: pose_from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0),
-            axis,
-            limit,
-            damping,
-            line: joint_lines.get(&j.name).copied().unwrap_or(0),
-        });
+        joints.push(joint);
     }
 
-    // Exactly one root and no cycle.
+    let root = single_root(path, &links, &joints, &parent_joint)?;
+    Ok(Urdf {
+        name: robot.name.clone(),
+        path: path.to_path_buf(),
+        links,
+        joints,
+        root,
+        parent_joint,
+        warnings,
+    })
+}
+
+/// `line N: kind 'name'` where the element's line is known, else `kind 'name'`.
+fn located(kind: &str, name: &str, lines: &HashMap<String, usize>) -> String {
+    match lines.get(name) {
+        Some(l) => format!("line {l}: {kind} '{name}'"),
+        None => format!("{kind} '{name}'"),
+    }
+}
+
+/// Converts and checks one `<link>` (`massless`: it has no `<inertial>`).
+fn convert_link(
+    l: &urdf_rs::Link,
+    path: &Path,
+    where_: &str,
+    massless: bool,
+    line: usize,
+    warnings: &mut Vec<String>,
+) -> Result<UrdfLink> {
+    let i = &l.inertial.inertia;
+    let x_link_inertial = pose_from_xyz_rpy(l.inertial.origin.xyz.0, l.inertial.origin.rpy.0);
+    let r = DMat3::from_quat(x_link_inertial.rotation);
+    let i_inertial = inertia_matrix(i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz);
+    let inertia = r * i_inertial * r.transpose();
+    let mass = l.inertial.mass.value;
+    if !massless {
+        check_inertia(path, where_, mass, i_inertial)?;
+    }
+    let visuals = link_visuals(l, path, where_, warnings);
+    Ok(UrdfLink {
+        name: l.name.clone(),
+        mass: if massless { 0.0 } else { mass },
+        com: DVec3::from_array(l.inertial.origin.xyz.0),
+        inertia: if massless { DMat3::ZERO } else { inertia },
+        massless,
+        visuals,
+        line,
+    })
+}
+
+/// The shown visuals of a link; a mesh is skipped with a warning.
+fn link_visuals(
+    l: &urdf_rs::Link,
+    path: &Path,
+    where_: &str,
+    warnings: &mut Vec<String>,
+) -> Vec<Visual> {
+    let mut visuals = Vec::new();
+    for v in &l.visual {
+        let x = pose_from_xyz_rpy(v.origin.xyz.0, v.origin.rpy.0);
+        let rgba = v
+            .material
+            .as_ref()
+            .and_then(|m| m.color.as_ref())
+            .map(|c| c.rgba.0);
+        let shape = match &v.geometry {
+            urdf_rs::Geometry::Box { size } => Shape::Box { size: size.0 },
+            urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+                radius: *radius,
+                length: *length,
+            },
+            urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+            urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+                radius: *radius,
+                length: *length,
+            },
+            urdf_rs::Geometry::Mesh { filename, .. } => {
+                warnings.push(format!(
+                    "{}: {where_}: mesh '{filename}' is not shown in the 3D view (use box, cylinder or sphere visuals)",
+                    path.display()
+                ));
+                continue;
+            }
+        };
+        visuals.push(Visual {
+            x_link_visual: x,
+            shape,
+            rgba,
+        });
+    }
+    visuals
+}
+
+/// Converts and checks one `<joint>` against the link `index` (not the
+/// two-parents check, which needs the joints before it).
+fn convert_joint(
+    j: &urdf_rs::Joint,
+    path: &Path,
+    where_: &str,
+    index: &HashMap<&str, usize>,
+    line: usize,
+) -> Result<UrdfJoint> {
+    let parent = *index.get(j.parent.link.as_str()).ok_or_else(|| {
+        Error::input(
+            path,
+            format!("{where_}: parent link '{}' does not exist", j.parent.link),
+        )
+    })?;
+    let child = *index.get(j.child.link.as_str()).ok_or_else(|| {
+        Error::input(
+            path,
+            format!("{where_}: child link '{}' does not exist", j.child.link),
+        )
+    })?;
+    if parent == child {
+        return Err(Error::input(
+            path,
+            format!("{where_}: a link cannot be its own parent"),
+        ));
+    }
+    let kind = match j.joint_type {
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Floating => JointKind::Floating,
+        urdf_rs::JointType::Planar => JointKind::Planar,
+        urdf_rs::JointType::Spherical => JointKind::Spherical,
+    };
+    let a = DVec3::from_array(j.axis.xyz.0);
+    let needs_axis = matches!(
+        kind,
+        JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic | JointKind::Planar
+    );
+    if needs_axis && !(a.length() > 1e-9 && a.is_finite()) {
+        return Err(Error::input(
+            path,
+            format!("{where_}: <axis xyz> must be a non-zero vector"),
+        ));
+    }
+    let axis = if a.length() > 1e-9 {
+        a.normalize()
+    } else {
+        DVec3::X
+    };
+    let limit = match kind {
+        JointKind::Revolute | JointKind::Prismatic => {
+            let (lo, hi) = (j.limit.lower, j.limit.upper);
+            if lo.is_finite() && hi.is_finite() && lo < hi {
+                Some((lo, hi))
+            } else {
+                None
+            }
+        }
+        _ => None,
+    };
+    let damping = j.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+    if !(damping >= 0.0 && damping.is_finite()) {
+        return Err(Error::input(
+            path,
+            format!("{where_}: <dynamics damping> must be ≥ 0"),
+        ));
+    }
+    Ok(UrdfJoint {
+        name: j.name.clone(),
+        kind,
+        parent,
+        child,
+        x_parent_joint: pose_from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0),
+        axis,
+        limit,
+        damping,
+        line,
+    })
+}
+
+/// Checks that the joints form one tree (exactly one root, no cycle) and returns its root link.
+fn single_root(
+    path: &Path,
+    links: &[UrdfLink],
+    joints: &[UrdfJoint],
+    parent_joint: &[Option<usize>],
+) -> Result<usize> {
     let roots: Vec<usize> = (0..links.len())
         .filter(|&k| parent_joint[k].is_none())
         .collect();
@@ -344,15 +410,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf> {
             }
         }
     }
-    Ok(Urdf {
-        name: robot.name.clone(),
-        path: path.to_path_buf(),
-        links,
-        joints,
-        root: roots[0],
-        parent_joint,
-        warnings,
-    })
+    Ok(roots[0])
 }
 
 fn joints_name(joints: &[UrdfJoint], k: usize) -> &str {
