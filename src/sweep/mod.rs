@@ -104,6 +104,9 @@ fn valid_name(s: &str) -> bool {
 /// Parameter columns, one case description per case and its column values.
 type Expanded = (Vec<Column>, Vec<spec::CaseDesc>, Vec<Vec<Value>>);
 
+/// One value of a parameter: (description?, sets, value).
+type Choice = (Option<String>, Vec<(String, toml::Value)>, Value);
+
 /// Expands parameters into (description, sets, values) per case.
 fn expand(path: &Path, f: &SweepFile) -> Result<Expanded> {
     let err = |m: String| Error::input(path, m);
@@ -113,53 +116,9 @@ fn expand(path: &Path, f: &SweepFile) -> Result<Expanded> {
         ));
     }
     if !f.case.is_empty() {
-        // Explicit case table: one column per set path, plus `description`.
-        let mut cols: Vec<String> = Vec::new();
-        for c in &f.case {
-            for k in c.set.keys() {
-                if !cols.contains(k) {
-                    cols.push(k.clone());
-                }
-            }
-        }
-        let with_desc = f.case.iter().any(|c| c.description.is_some());
-        let mut columns: Vec<Column> = cols
-            .iter()
-            .map(|c| Column {
-                name: c.clone(),
-                unit: None,
-            })
-            .collect();
-        if with_desc {
-            columns.push(Column {
-                name: "description".into(),
-                unit: None,
-            });
-        }
-        let mut values = Vec::new();
-        for c in &f.case {
-            let mut v: Vec<Value> = cols
-                .iter()
-                .map(|k| {
-                    c.set
-                        .get(k)
-                        .map(Value::of_toml)
-                        .unwrap_or(Value::Text(String::new()))
-                })
-                .collect();
-            if with_desc {
-                v.push(Value::Text(
-                    c.description
-                        .clone()
-                        .unwrap_or_else(|| f.sweep.base.clone()),
-                ));
-            }
-            values.push(v);
-        }
-        return Ok((columns, f.case.clone(), values));
+        return Ok(expand_case_table(f));
     }
     // Parameters: each gives a list of (description?, sets, value).
-    type Choice = (Option<String>, Vec<(String, toml::Value)>, Value);
     let mut lists: Vec<Vec<Choice>> = Vec::new();
     let mut columns = Vec::new();
     for (k, p) in f.parameter.iter().enumerate() {
@@ -172,82 +131,146 @@ fn expand(path: &Path, f: &SweepFile) -> Result<Expanded> {
         if columns.iter().any(|c: &Column| c.name == p.name) {
             return Err(err(format!("{what}: a second parameter of that name")));
         }
-        let given = [p.values.is_some(), p.range.is_some(), p.variants.is_some()]
-            .iter()
-            .filter(|b| **b)
-            .count();
-        if given != 1 {
-            return Err(err(format!(
-                "{what}: give exactly one of `values`, `range` or `variants`"
-            )));
-        }
-        let mut list: Vec<Choice> = Vec::new();
-        if let Some(vs) = &p.variants {
-            if !p.paths.is_empty() {
-                return Err(err(format!(
-                    "{what}: `variants` replace the description; `paths` do not apply"
-                )));
-            }
-            for v in vs {
-                list.push((Some(v.clone()), vec![], Value::Text(v.clone())));
-            }
-        } else {
-            if p.paths.is_empty() {
-                return Err(err(format!(
-                    "{what}: `paths` is empty; name the --set paths the value goes to (e.g. paths = [\"elements.spring.stiffness\"])"
-                )));
-            }
-            let vals: Vec<toml::Value> = match (&p.values, &p.range) {
-                (Some(v), _) => v.clone(),
-                (None, Some(r)) => {
-                    if r.steps == 0 {
-                        return Err(err(format!("{what}: range has steps = 0 (an empty range)")));
-                    }
-                    if !(r.from.is_finite() && r.to.is_finite()) {
-                        return Err(err(format!("{what}: range bounds must be finite")));
-                    }
-                    if r.log && !(r.from > 0.0 && r.to > 0.0) {
-                        return Err(err(format!(
-                            "{what}: a log range needs from > 0 and to > 0"
-                        )));
-                    }
-                    (0..r.steps)
-                        .map(|i| {
-                            let s = if r.steps == 1 {
-                                0.0
-                            } else {
-                                i as f64 / (r.steps - 1) as f64
-                            };
-                            let x = if r.log {
-                                (r.from.ln() + (r.to.ln() - r.from.ln()) * s).exp()
-                            } else {
-                                r.from + (r.to - r.from) * s
-                            };
-                            toml::Value::Float(x)
-                        })
-                        .collect()
-                }
-                _ => unreachable!("checked above"),
-            };
-            for v in vals {
-                let sets = p.paths.iter().map(|q| (q.clone(), v.clone())).collect();
-                list.push((None, sets, Value::of_toml(&v)));
-            }
-        }
-        if list.is_empty() {
-            return Err(err(format!("{what}: no values (an empty list)")));
-        }
-        lists.push(list);
+        lists.push(parameter_choices(path, &what, p)?);
         columns.push(Column {
             name: p.name.clone(),
             unit: p.unit.clone(),
         });
     }
-    // Combine.
+    let combos = combine(path, f, &lists)?;
+    let (cases, values) = combined_cases(&lists, combos);
+    Ok((columns, cases, values))
+}
+
+/// Explicit case table: one column per set path, plus `description`.
+fn expand_case_table(f: &SweepFile) -> Expanded {
+    let mut cols: Vec<String> = Vec::new();
+    for c in &f.case {
+        for k in c.set.keys() {
+            if !cols.contains(k) {
+                cols.push(k.clone());
+            }
+        }
+    }
+    let with_desc = f.case.iter().any(|c| c.description.is_some());
+    let mut columns: Vec<Column> = cols
+        .iter()
+        .map(|c| Column {
+            name: c.clone(),
+            unit: None,
+        })
+        .collect();
+    if with_desc {
+        columns.push(Column {
+            name: "description".into(),
+            unit: None,
+        });
+    }
+    let mut values = Vec::new();
+    for c in &f.case {
+        let mut v: Vec<Value> = cols
+            .iter()
+            .map(|k| {
+                c.set
+                    .get(k)
+                    .map(Value::of_toml)
+                    .unwrap_or(Value::Text(String::new()))
+            })
+            .collect();
+        if with_desc {
+            v.push(Value::Text(
+                c.description
+                    .clone()
+                    .unwrap_or_else(|| f.sweep.base.clone()),
+            ));
+        }
+        values.push(v);
+    }
+    (columns, f.case.clone(), values)
+}
+
+/// The checked list of values of one `[[parameter]]` (`what` names it in errors).
+fn parameter_choices(path: &Path, what: &str, p: &spec::ParameterDesc) -> Result<Vec<Choice>> {
+    let err = |m: String| Error::input(path, m);
+    let given = [p.values.is_some(), p.range.is_some(), p.variants.is_some()]
+        .iter()
+        .filter(|b| **b)
+        .count();
+    if given != 1 {
+        return Err(err(format!(
+            "{what}: give exactly one of `values`, `range` or `variants`"
+        )));
+    }
+    let mut list: Vec<Choice> = Vec::new();
+    if let Some(vs) = &p.variants {
+        if !p.paths.is_empty() {
+            return Err(err(format!(
+                "{what}: `variants` replace the description; `paths` do not apply"
+            )));
+        }
+        for v in vs {
+            list.push((Some(v.clone()), vec![], Value::Text(v.clone())));
+        }
+    } else {
+        if p.paths.is_empty() {
+            return Err(err(format!(
+                "{what}: `paths` is empty; name the --set paths the value goes to (e.g. paths = [\"elements.spring.stiffness\"])"
+            )));
+        }
+        let vals: Vec<toml::Value> = match (&p.values, &p.range) {
+            (Some(v), _) => v.clone(),
+            (None, Some(r)) => range_values(path, what, r)?,
+            _ => unreachable!("checked above"),
+        };
+        for v in vals {
+            let sets = p.paths.iter().map(|q| (q.clone(), v.clone())).collect();
+            list.push((None, sets, Value::of_toml(&v)));
+        }
+    }
+    if list.is_empty() {
+        return Err(err(format!("{what}: no values (an empty list)")));
+    }
+    Ok(list)
+}
+
+/// The checked values of a linear or logarithmic `range`.
+fn range_values(path: &Path, what: &str, r: &spec::RangeDesc) -> Result<Vec<toml::Value>> {
+    let err = |m: String| Error::input(path, m);
+    if r.steps == 0 {
+        return Err(err(format!("{what}: range has steps = 0 (an empty range)")));
+    }
+    if !(r.from.is_finite() && r.to.is_finite()) {
+        return Err(err(format!("{what}: range bounds must be finite")));
+    }
+    if r.log && !(r.from > 0.0 && r.to > 0.0) {
+        return Err(err(format!(
+            "{what}: a log range needs from > 0 and to > 0"
+        )));
+    }
+    Ok((0..r.steps)
+        .map(|i| {
+            let s = if r.steps == 1 {
+                0.0
+            } else {
+                i as f64 / (r.steps - 1) as f64
+            };
+            let x = if r.log {
+                (r.from.ln() + (r.to.ln() - r.from.ln()) * s).exp()
+            } else {
+                r.from + (r.to - r.from) * s
+            };
+            toml::Value::Float(x)
+        })
+        .collect())
+}
+
+/// Index combinations (one choice per parameter) of the grid or zip.
+fn combine(path: &Path, f: &SweepFile, lists: &[Vec<Choice>]) -> Result<Vec<Vec<usize>>> {
+    let err = |m: String| Error::input(path, m);
     let mut combos: Vec<Vec<usize>> = vec![vec![]];
     match f.sweep.combine {
         Combine::Grid => {
-            for l in &lists {
+            for l in lists {
                 let mut next = Vec::new();
                 for c in &combos {
                     for i in 0..l.len() {
@@ -278,6 +301,14 @@ fn expand(path: &Path, f: &SweepFile) -> Result<Expanded> {
             combos = (0..n).map(|i| vec![i; lists.len()]).collect();
         }
     }
+    Ok(combos)
+}
+
+/// Case descriptions and column values of the combinations.
+fn combined_cases(
+    lists: &[Vec<Choice>],
+    combos: Vec<Vec<usize>>,
+) -> (Vec<spec::CaseDesc>, Vec<Vec<Value>>) {
     let mut cases = Vec::new();
     let mut values = Vec::new();
     for c in combos {
@@ -301,7 +332,7 @@ fn expand(path: &Path, f: &SweepFile) -> Result<Expanded> {
         });
         values.push(vals);
     }
-    Ok((columns, cases, values))
+    (cases, values)
 }
 
 /// Reads, expands and validates a sweep file: every case's description and
@@ -316,7 +347,66 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
     let file = spec::read(path)?;
     let err = |m: String| Error::input(path, m);
     let name = file.sweep.name.clone();
-    if !valid_name(&name) {
+    let (base, max) = check_sweep_section(path, &file)?;
+    let (mut param_columns, descs, values) = expand(path, &file)?;
+    if descs.len() > max {
+        return Err(err(format!(
+            "{} cases exceed max_cases = {max}; raise [sweep] max_cases (at most {}) or sweep fewer values",
+            descs.len(),
+            spec::CASE_LIMIT
+        )));
+    }
+    if descs.is_empty() {
+        return Err(err("the sweep has no cases".into()));
+    }
+    if let Some(s) = &file.sweep.seeds {
+        if s.paths.is_empty() {
+            return Err(err("[sweep] seeds: `paths` is empty".into()));
+        }
+        param_columns.push(Column {
+            name: "seed".into(),
+            unit: None,
+        });
+    }
+    let evals = serde_json::to_string(&(&file.run, &file.modal, &file.frf, &file.sweep.record))
+        .expect("serializable");
+    let sweep_text = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
+    let mut cases = named_cases(path, &file, &base, descs, values)?;
+    let metric_columns = load_cases(path, &file, &evals, &mut cases)?;
+    let out = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("results").join(&name));
+    let recordings = file
+        .sweep
+        .record
+        .then(|| PathBuf::from("recordings").join(&name));
+    let provenance = vec![
+        format!("emvib {} sweep '{name}'", env!("CARGO_PKG_VERSION")),
+        format!(
+            "sweep file {} sha256 {}",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            sha_hex(&sweep_text)
+        ),
+        format!("{} cases", cases.len()),
+    ];
+    Ok(Plan {
+        path: path.to_path_buf(),
+        name,
+        cases,
+        param_columns,
+        metric_columns: metric_columns.unwrap_or_default(),
+        out,
+        recordings,
+        provenance,
+        file,
+    })
+}
+
+/// Checks the `[sweep]` table and returns the canonical base description and the case limit.
+fn check_sweep_section(path: &Path, file: &SweepFile) -> Result<(PathBuf, usize)> {
+    let err = |m: String| Error::input(path, m);
+    let name = &file.sweep.name;
+    if !valid_name(name) {
         return Err(err(format!(
             "[sweep] name = '{name}': use letters, digits, '_', '-' or '.' (it names folders)"
         )));
@@ -342,29 +432,19 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
             "nothing to evaluate: add a [run], [modal] or [[frf]] table".into(),
         ));
     }
-    let (mut param_columns, descs, values) = expand(path, &file)?;
-    if descs.len() > max {
-        return Err(err(format!(
-            "{} cases exceed max_cases = {max}; raise [sweep] max_cases (at most {}) or sweep fewer values",
-            descs.len(),
-            spec::CASE_LIMIT
-        )));
-    }
-    if descs.is_empty() {
-        return Err(err("the sweep has no cases".into()));
-    }
-    if let Some(s) = &file.sweep.seeds {
-        if s.paths.is_empty() {
-            return Err(err("[sweep] seeds: `paths` is empty".into()));
-        }
-        param_columns.push(Column {
-            name: "seed".into(),
-            unit: None,
-        });
-    }
-    let evals = serde_json::to_string(&(&file.run, &file.modal, &file.frf, &file.sweep.record))
-        .expect("serializable");
-    let sweep_text = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
+    Ok((base, max))
+}
+
+/// Names the expanded cases, resolves their descriptions and builds their
+/// `--set` lists and seeds (keys are filled in by [`load_cases`]).
+fn named_cases(
+    path: &Path,
+    file: &SweepFile,
+    base: &Path,
+    descs: Vec<spec::CaseDesc>,
+    values: Vec<Vec<Value>>,
+) -> Result<Vec<Case>> {
+    let err = |m: String| Error::input(path, m);
     let mut cases = Vec::new();
     let mut names = std::collections::HashSet::new();
     for (i, (d, mut vals)) in descs.into_iter().zip(values).enumerate() {
@@ -396,7 +476,7 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
                 }
                 std::fs::canonicalize(&q).map_err(|e| err(format!("case {cname}: {e}")))?
             }
-            None => base.clone(),
+            None => base.to_path_buf(),
         };
         let mut sets: Vec<String> = file
             .sweep
@@ -421,18 +501,24 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
             key: String::new(),
         });
     }
-    // Every case loads (overrides checked) and every evaluation name exists;
-    // one world per distinct description variant checks names.
+    Ok(cases)
+}
+
+/// Loads every case (overrides checked), sets its key from `evals` and its
+/// model's provenance, and checks every evaluation name with one world per
+/// distinct description variant; returns the metric columns.
+fn load_cases(
+    path: &Path,
+    file: &SweepFile,
+    evals: &str,
+    cases: &mut [Case],
+) -> Result<Option<Vec<Column>>> {
+    let err = |m: String| Error::input(path, m);
     let mut metric_columns: Option<Vec<Column>> = None;
     let mut checked: Vec<PathBuf> = Vec::new();
     for c in cases.iter_mut() {
-        let sets = eval::sets_with_run(&file, &c.sets);
-        let m = model::load(&c.description, &sets).map_err(|e| match e {
-            Error::Input { origin, msg } => {
-                Error::input(path, format!("case {}: {origin}: {msg}", c.name))
-            }
-            other => other,
-        })?;
+        let sets = eval::sets_with_run(file, &c.sets);
+        let m = model::load(&c.description, &sets).map_err(|e| in_case(path, &c.name, e))?;
         let mut h = Vec::new();
         h.extend_from_slice(evals.as_bytes());
         for l in m.provenance.lines() {
@@ -442,12 +528,7 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
         c.key = sha_hex(&h);
         if !checked.contains(&c.description) {
             checked.push(c.description.clone());
-            let cols = eval::columns(&file, Arc::new(m)).map_err(|e| match e {
-                Error::Input { origin, msg } => {
-                    Error::input(path, format!("case {}: {origin}: {msg}", c.name))
-                }
-                other => other,
-            })?;
+            let cols = eval::columns(file, Arc::new(m)).map_err(|e| in_case(path, &c.name, e))?;
             match &metric_columns {
                 None => metric_columns = Some(cols),
                 Some(prev) if *prev != cols => {
@@ -460,33 +541,15 @@ pub fn plan(path: &Path, out: Option<&Path>) -> Result<Plan> {
             }
         }
     }
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("results").join(&name));
-    let recordings = file
-        .sweep
-        .record
-        .then(|| PathBuf::from("recordings").join(&name));
-    let provenance = vec![
-        format!("emvib {} sweep '{name}'", env!("CARGO_PKG_VERSION")),
-        format!(
-            "sweep file {} sha256 {}",
-            path.file_name().unwrap_or_default().to_string_lossy(),
-            sha_hex(&sweep_text)
-        ),
-        format!("{} cases", cases.len()),
-    ];
-    Ok(Plan {
-        path: path.to_path_buf(),
-        name,
-        cases,
-        param_columns,
-        metric_columns: metric_columns.unwrap_or_default(),
-        out,
-        recordings,
-        provenance,
-        file,
-    })
+    Ok(metric_columns)
+}
+
+/// An input error of case `name` restated against the sweep file.
+fn in_case(path: &Path, name: &str, e: Error) -> Error {
+    match e {
+        Error::Input { origin, msg } => Error::input(path, format!("case {name}: {origin}: {msg}")),
+        other => other,
+    }
 }
 
 /// Per-case result file.
