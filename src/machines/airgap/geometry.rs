@@ -133,18 +133,27 @@ impl MachineGeometry {
 
     /// Validates every field and returns the derived radii and materials.
     pub fn validate(&self) -> Result<DerivedGeometry, AirgapError> {
-        let bad =
-            |param: &'static str, msg: String| Err(AirgapError::InvalidGeometry { param, msg });
-        let pos = |param: &'static str, v: f64| -> Result<(), AirgapError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(AirgapError::InvalidGeometry {
-                    param,
-                    msg: format!("must be a finite positive number, got {v}"),
-                })
-            }
-        };
+        self.validate_counts()?;
+        self.validate_positive()?;
+        let remanence = self.validate_magnet()?;
+        self.validate_winding()?;
+        let (r_s, r_m, r_r, rotor_back_iron, stator_depth) = self.validate_radii()?;
+        let (slot_pitch, effective_gap) = self.validate_slot_opening(r_s)?;
+        self.validate_truncations(r_s, r_m, r_r)?;
+        Ok(DerivedGeometry {
+            r_s,
+            r_m,
+            r_r,
+            effective_gap,
+            remanence,
+            rotor_back_iron,
+            stator_depth,
+            slot_pitch,
+        })
+    }
+
+    /// Checks the slot and pole-pair counts.
+    fn validate_counts(&self) -> Result<(), AirgapError> {
         if self.slots < 3 || self.slots % 3 != 0 {
             return bad(
                 "slots",
@@ -166,18 +175,28 @@ impl MachineGeometry {
                 ),
             );
         }
-        pos("stator_outer_radius_m", self.stator_outer_radius_m)?;
-        pos("air_gap_m", self.air_gap_m)?;
-        pos("magnet_thickness_m", self.magnet_thickness_m)?;
-        pos("stack_length_m", self.stack_length_m)?;
-        pos("remanence_20degc_t", self.remanence_20degc_t)?;
-        pos(
+        Ok(())
+    }
+
+    /// Checks the dimensions and material values that must be finite and positive.
+    fn validate_positive(&self) -> Result<(), AirgapError> {
+        positive("stator_outer_radius_m", self.stator_outer_radius_m)?;
+        positive("air_gap_m", self.air_gap_m)?;
+        positive("magnet_thickness_m", self.magnet_thickness_m)?;
+        positive("stack_length_m", self.stack_length_m)?;
+        positive("remanence_20degc_t", self.remanence_20degc_t)?;
+        positive(
             "magnet_relative_permeability",
             self.magnet_relative_permeability,
         )?;
-        pos("slot_opening_m", self.slot_opening_m)?;
-        pos("rotor_outer_diameter_m", self.rotor_outer_diameter_m)?;
-        pos("stator_inner_diameter_m", self.stator_inner_diameter_m)?;
+        positive("slot_opening_m", self.slot_opening_m)?;
+        positive("rotor_outer_diameter_m", self.rotor_outer_diameter_m)?;
+        positive("stator_inner_diameter_m", self.stator_inner_diameter_m)?;
+        Ok(())
+    }
+
+    /// Checks the magnet arc and temperature data; returns the remanence at the magnet temperature.
+    fn validate_magnet(&self) -> Result<f64, AirgapError> {
         if !(self.pole_arc_ratio.is_finite()
             && self.pole_arc_ratio > 0.0
             && self.pole_arc_ratio <= 1.0)
@@ -220,6 +239,11 @@ impl MachineGeometry {
                 ),
             );
         }
+        Ok(remanence)
+    }
+
+    /// Checks the turns per coil and the parallel paths.
+    fn validate_winding(&self) -> Result<(), AirgapError> {
         if self.turns_per_coil == 0 {
             return bad("turns_per_coil", "must be at least 1".into());
         }
@@ -233,6 +257,12 @@ impl MachineGeometry {
                 ),
             );
         }
+        Ok(())
+    }
+
+    /// Checks that rotor back iron and stator depth are left; returns
+    /// (r_s, R_m, R_r, rotor back iron, stator depth).
+    fn validate_radii(&self) -> Result<(f64, f64, f64, f64, f64), AirgapError> {
         let r_s = self.stator_outer_radius_m;
         let r_m = r_s + self.air_gap_m;
         let r_r = r_m + self.magnet_thickness_m;
@@ -257,6 +287,11 @@ impl MachineGeometry {
                 ),
             );
         }
+        Ok((r_s, r_m, r_r, rotor_back_iron, stator_depth))
+    }
+
+    /// Checks the slot opening against the slot pitch; returns (slot pitch, effective gap).
+    fn validate_slot_opening(&self, r_s: f64) -> Result<(f64, f64), AirgapError> {
         let slot_pitch = 2.0 * std::f64::consts::PI * r_s / self.slots as f64;
         let effective_gap =
             self.air_gap_m + self.magnet_thickness_m / self.magnet_relative_permeability;
@@ -271,6 +306,11 @@ impl MachineGeometry {
                 ),
             );
         }
+        Ok((slot_pitch, effective_gap))
+    }
+
+    /// Checks the series truncations (and that their highest order stays representable).
+    fn validate_truncations(&self, r_s: f64, r_m: f64, r_r: f64) -> Result<(), AirgapError> {
         if self.pm_harmonic_count == 0 || self.pm_harmonic_count > 200 {
             return bad(
                 "pm_harmonic_count",
@@ -315,15 +355,23 @@ impl MachineGeometry {
                 ),
             );
         }
-        Ok(DerivedGeometry {
-            r_s,
-            r_m,
-            r_r,
-            effective_gap,
-            remanence,
-            rotor_back_iron,
-            stator_depth,
-            slot_pitch,
+        Ok(())
+    }
+}
+
+/// An invalid-geometry error for `param`.
+fn bad<T>(param: &'static str, msg: String) -> Result<T, AirgapError> {
+    Err(AirgapError::InvalidGeometry { param, msg })
+}
+
+/// Checks that `param`'s value `v` is a finite positive number.
+fn positive(param: &'static str, v: f64) -> Result<(), AirgapError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(AirgapError::InvalidGeometry {
+            param,
+            msg: format!("must be a finite positive number, got {v}"),
         })
     }
 }
