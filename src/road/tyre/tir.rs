@@ -256,8 +256,11 @@ pub fn parse_tir_number(s: &str) -> Option<f64> {
 }
 
 fn parse_document(text: &str, file: &str) -> Result<TirDocument, TirError> {
-    let mut sections: BTreeMap<String, TirSection> = BTreeMap::new();
-    let mut current: Option<String> = None;
+    let mut p = DocParser {
+        file,
+        sections: BTreeMap::new(),
+        current: None,
+    };
     for (idx, raw_line) in text.lines().enumerate() {
         let line = idx + 1;
         let raw_line = if idx == 0 {
@@ -274,150 +277,19 @@ fn parse_document(text: &str, file: &str) -> Result<TirDocument, TirError> {
             continue;
         }
         if let Some(rest) = content.strip_prefix('[') {
-            let Some(name) = rest.strip_suffix(']') else {
-                return Err(syntax(
-                    file,
-                    line,
-                    format!("malformed section header `{content}`: expected `[NAME]`"),
-                ));
-            };
-            let name = name.trim();
-            if !is_identifier(name) {
-                return Err(syntax(
-                    file,
-                    line,
-                    format!("malformed section name `{name}`: use letters, digits and `_` only"),
-                ));
-            }
-            let upper = name.to_ascii_uppercase();
-            if let Some(prev) = sections.get(&upper) {
-                return Err(TirError::DuplicateSection {
-                    file: file.to_string(),
-                    line,
-                    section: upper,
-                    first_line: prev.line,
-                });
-            }
-            sections.insert(
-                upper.clone(),
-                TirSection {
-                    line,
-                    ..TirSection::default()
-                },
-            );
-            current = Some(upper);
+            p.section_header(content, rest, line)?;
             continue;
         }
         if let Some(rest) = content.strip_prefix('{') {
-            let Some(inner) = rest.strip_suffix('}') else {
-                return Err(syntax(
-                    file,
-                    line,
-                    format!("malformed table header `{content}`: expected `{{col col ...}}`"),
-                ));
-            };
-            let Some(sec_name) = current.as_ref() else {
-                return Err(syntax(
-                    file,
-                    line,
-                    "table header outside any section: put a `[SECTION]` line above it",
-                ));
-            };
-            let sec = sections.get_mut(sec_name).expect("current section exists");
-            if sec.table_columns.is_some() {
-                return Err(syntax(
-                    file,
-                    line,
-                    format!("second table header in section [{sec_name}]"),
-                ));
-            }
-            sec.table_columns = Some(inner.split_whitespace().map(str::to_string).collect());
+            p.table_header(content, rest, line)?;
             continue;
         }
         if let Some(eq) = content.find('=') {
-            let key = content[..eq].trim();
-            let value = content[eq + 1..].trim();
-            if !is_identifier(key) {
-                return Err(syntax(
-                    file,
-                    line,
-                    format!("malformed key `{key}`: use letters, digits and `_` only"),
-                ));
-            }
-            let key = key.to_ascii_uppercase();
-            let Some(sec_name) = current.as_ref() else {
-                return Err(syntax(
-                    file,
-                    line,
-                    format!("key {key} outside any section: put a `[SECTION]` line above it"),
-                ));
-            };
-            if value.is_empty() {
-                return Err(syntax(file, line, format!("key {key} has no value")));
-            }
-            let parsed = if let Some(q) = value.strip_prefix('\'') {
-                match q.strip_suffix('\'') {
-                    Some(inner) if !inner.contains('\'') => TirValue::Text(inner.to_string()),
-                    _ => {
-                        return Err(syntax(
-                            file,
-                            line,
-                            format!("malformed quoted string for {key}: `{value}`"),
-                        ));
-                    }
-                }
-            } else if let Some(v) = parse_tir_number(value) {
-                TirValue::Number(v)
-            } else {
-                return Err(TirError::NotNumeric {
-                    file: file.to_string(),
-                    line,
-                    section: sec_name.clone(),
-                    key,
-                    found: format!("{value} (strings must be quoted: '...')"),
-                });
-            };
-            let sec = sections.get_mut(sec_name).expect("current section exists");
-            if let Some(prev) = sec.entries.get(&key) {
-                return Err(TirError::DuplicateKey {
-                    file: file.to_string(),
-                    line,
-                    section: sec_name.clone(),
-                    key,
-                    first_line: prev.line,
-                });
-            }
-            sec.entries.insert(
-                key,
-                TirEntry {
-                    value: parsed,
-                    line,
-                },
-            );
+            p.key_value(content, eq, line)?;
             continue;
         }
-        // Table row?
-        if let Some(sec_name) = current.as_ref() {
-            let sec = sections.get_mut(sec_name).expect("current section exists");
-            if sec.table_columns.is_some() {
-                let mut row = Vec::new();
-                for tok in content.split_whitespace() {
-                    match parse_tir_number(tok) {
-                        Some(v) => row.push(v),
-                        None => {
-                            return Err(syntax(
-                                file,
-                                line,
-                                format!(
-                                    "table row in [{sec_name}] has a non-numeric entry `{tok}`"
-                                ),
-                            ));
-                        }
-                    }
-                }
-                sec.table_rows.push((line, row));
-                continue;
-            }
+        if p.table_row(content, line)? {
+            continue;
         }
         return Err(syntax(
             file,
@@ -429,8 +301,187 @@ fn parse_document(text: &str, file: &str) -> Result<TirDocument, TirError> {
     }
     Ok(TirDocument {
         file: file.to_string(),
-        sections,
+        sections: p.sections,
     })
+}
+
+/// State of [`parse_document`]: the sections read so far and the open one.
+struct DocParser<'a> {
+    /// File name used in error messages.
+    file: &'a str,
+    /// Sections by upper-case name.
+    sections: BTreeMap<String, TirSection>,
+    /// Upper-case name of the section the following lines belong to.
+    current: Option<String>,
+}
+
+impl DocParser<'_> {
+    /// Opens the section of a `[NAME]` line (`rest`: the text after `[`).
+    fn section_header(&mut self, content: &str, rest: &str, line: usize) -> Result<(), TirError> {
+        let file = self.file;
+        let Some(name) = rest.strip_suffix(']') else {
+            return Err(syntax(
+                file,
+                line,
+                format!("malformed section header `{content}`: expected `[NAME]`"),
+            ));
+        };
+        let name = name.trim();
+        if !is_identifier(name) {
+            return Err(syntax(
+                file,
+                line,
+                format!("malformed section name `{name}`: use letters, digits and `_` only"),
+            ));
+        }
+        let upper = name.to_ascii_uppercase();
+        if let Some(prev) = self.sections.get(&upper) {
+            return Err(TirError::DuplicateSection {
+                file: file.to_string(),
+                line,
+                section: upper,
+                first_line: prev.line,
+            });
+        }
+        self.sections.insert(
+            upper.clone(),
+            TirSection {
+                line,
+                ..TirSection::default()
+            },
+        );
+        self.current = Some(upper);
+        Ok(())
+    }
+
+    /// Reads a `{col col ...}` table header (`rest`: the text after `{`).
+    fn table_header(&mut self, content: &str, rest: &str, line: usize) -> Result<(), TirError> {
+        let file = self.file;
+        let Some(inner) = rest.strip_suffix('}') else {
+            return Err(syntax(
+                file,
+                line,
+                format!("malformed table header `{content}`: expected `{{col col ...}}`"),
+            ));
+        };
+        let Some(sec_name) = self.current.as_ref() else {
+            return Err(syntax(
+                file,
+                line,
+                "table header outside any section: put a `[SECTION]` line above it",
+            ));
+        };
+        let sec = self
+            .sections
+            .get_mut(sec_name)
+            .expect("current section exists");
+        if sec.table_columns.is_some() {
+            return Err(syntax(
+                file,
+                line,
+                format!("second table header in section [{sec_name}]"),
+            ));
+        }
+        sec.table_columns = Some(inner.split_whitespace().map(str::to_string).collect());
+        Ok(())
+    }
+
+    /// Reads a `KEY = value` line (`eq`: the byte index of the `=`).
+    fn key_value(&mut self, content: &str, eq: usize, line: usize) -> Result<(), TirError> {
+        let file = self.file;
+        let key = content[..eq].trim();
+        let value = content[eq + 1..].trim();
+        if !is_identifier(key) {
+            return Err(syntax(
+                file,
+                line,
+                format!("malformed key `{key}`: use letters, digits and `_` only"),
+            ));
+        }
+        let key = key.to_ascii_uppercase();
+        let Some(sec_name) = self.current.as_ref() else {
+            return Err(syntax(
+                file,
+                line,
+                format!("key {key} outside any section: put a `[SECTION]` line above it"),
+            ));
+        };
+        if value.is_empty() {
+            return Err(syntax(file, line, format!("key {key} has no value")));
+        }
+        let parsed = if let Some(q) = value.strip_prefix('\'') {
+            match q.strip_suffix('\'') {
+                Some(inner) if !inner.contains('\'') => TirValue::Text(inner.to_string()),
+                _ => {
+                    return Err(syntax(
+                        file,
+                        line,
+                        format!("malformed quoted string for {key}: `{value}`"),
+                    ));
+                }
+            }
+        } else if let Some(v) = parse_tir_number(value) {
+            TirValue::Number(v)
+        } else {
+            return Err(TirError::NotNumeric {
+                file: file.to_string(),
+                line,
+                section: sec_name.clone(),
+                key,
+                found: format!("{value} (strings must be quoted: '...')"),
+            });
+        };
+        let sec = self
+            .sections
+            .get_mut(sec_name)
+            .expect("current section exists");
+        if let Some(prev) = sec.entries.get(&key) {
+            return Err(TirError::DuplicateKey {
+                file: file.to_string(),
+                line,
+                section: sec_name.clone(),
+                key,
+                first_line: prev.line,
+            });
+        }
+        sec.entries.insert(
+            key,
+            TirEntry {
+                value: parsed,
+                line,
+            },
+        );
+        Ok(())
+    }
+
+    /// Reads a table row if the open section has a table header; `false`: not a row.
+    fn table_row(&mut self, content: &str, line: usize) -> Result<bool, TirError> {
+        let Some(sec_name) = self.current.as_ref() else {
+            return Ok(false);
+        };
+        let sec = self
+            .sections
+            .get_mut(sec_name)
+            .expect("current section exists");
+        if sec.table_columns.is_none() {
+            return Ok(false);
+        }
+        let mut row = Vec::new();
+        for tok in content.split_whitespace() {
+            match parse_tir_number(tok) {
+                Some(v) => row.push(v),
+                None => {
+                    return Err(syntax(
+                        self.file,
+                        line,
+                        format!("table row in [{sec_name}] has a non-numeric entry `{tok}`"),
+                    ));
+                }
+            }
+        }
+        sec.table_rows.push((line, row));
+        Ok(true)
+    }
 }
 
 // ---------------------------------------------------------------------------
