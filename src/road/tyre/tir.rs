@@ -703,13 +703,24 @@ impl<'a> Reader<'a> {
     }
 
     fn invalid(&self, section: &str, key: &str, message: String) -> TirError {
-        TirError::InvalidValue {
-            file: self.doc.file.clone(),
-            line: self.key_lines.get(&format!("{section}/{key}")).copied(),
-            section: section.to_string(),
-            key: key.to_string(),
-            message,
-        }
+        invalid_value(&self.doc.file, &self.key_lines, section, key, message)
+    }
+}
+
+/// Invalid-value error for `section/key` of `file`, with its line from `key_lines` if known.
+fn invalid_value(
+    file: &str,
+    key_lines: &BTreeMap<String, usize>,
+    section: &str,
+    key: &str,
+    message: String,
+) -> TirError {
+    TirError::InvalidValue {
+        file: file.to_string(),
+        line: key_lines.get(&format!("{section}/{key}")).copied(),
+        section: section.to_string(),
+        key: key.to_string(),
+        message,
     }
 }
 
@@ -857,13 +868,7 @@ impl Tir {
 
     /// Error for `section/key` with its line number if known.
     pub fn invalid(&self, section: &str, key: &str, message: impl Into<String>) -> TirError {
-        TirError::InvalidValue {
-            file: self.file.clone(),
-            line: self.key_lines.get(&format!("{section}/{key}")).copied(),
-            section: section.to_string(),
-            key: key.to_string(),
-            message: message.into(),
-        }
+        invalid_value(&self.file, &self.key_lines, section, key, message.into())
     }
 
     /// Checks values that no tyre law can use (sign and range checks).
@@ -987,38 +992,50 @@ fn header(out: &mut String, section: &str) {
     let _ = writeln!(out, "[{section}]");
 }
 
+/// `key = value` for a present optional number; nothing when absent.
+fn kn_opt(out: &mut String, key: &str, value: Option<f64>, comment: &str) {
+    if let Some(v) = value {
+        kn(out, key, v, comment);
+    }
+}
+
 /// Writes a typed parameter set as `.tir` text (SI units).
 ///
 /// Fails only if `TYRESIDE` contains a character that cannot be written inside
 /// a quoted `.tir` string (`'` or a line break).
 pub fn write_tir(tir: &Tir) -> Result<String, TirError> {
     let mut out = String::new();
-    out.push_str("[MDI_HEADER]\n");
-    kv(&mut out, "FILE_TYPE", "'tir'", "tyre property file");
-    kv(&mut out, "FILE_VERSION", "3.0", "file format version");
-    kv(&mut out, "FILE_FORMAT", "'ASCII'", "text file");
-    header(&mut out, "UNITS");
-    kv(&mut out, "LENGTH", "'meter'", "");
-    kv(&mut out, "FORCE", "'newton'", "");
-    kv(&mut out, "ANGLE", "'radian'", "");
-    kv(&mut out, "MASS", "'kg'", "");
-    kv(&mut out, "TIME", "'second'", "");
+    write_file_header(&mut out);
+    write_model(&mut out, tir)?;
+    write_dimension(&mut out, &tir.dimension);
+    write_vertical(&mut out, &tir.vertical);
+    write_scaling(&mut out, &tir.scaling);
+    write_longitudinal(&mut out, &tir.longitudinal, tir.relaxation.as_ref());
+    Ok(out)
+}
 
-    header(&mut out, "MODEL");
+/// `[MDI_HEADER]` and the SI `[UNITS]`.
+fn write_file_header(out: &mut String) {
+    out.push_str("[MDI_HEADER]\n");
+    kv(out, "FILE_TYPE", "'tir'", "tyre property file");
+    kv(out, "FILE_VERSION", "3.0", "file format version");
+    kv(out, "FILE_FORMAT", "'ASCII'", "text file");
+    header(out, "UNITS");
+    kv(out, "LENGTH", "'meter'", "");
+    kv(out, "FORCE", "'newton'", "");
+    kv(out, "ANGLE", "'radian'", "");
+    kv(out, "MASS", "'kg'", "");
+    kv(out, "TIME", "'second'", "");
+}
+
+/// `[MODEL]`; fails if `TYRESIDE` cannot be written as a quoted string.
+fn write_model(out: &mut String, tir: &Tir) -> Result<(), TirError> {
+    header(out, "MODEL");
     if let Some(f) = tir.model.fittyp {
-        kv(
-            &mut out,
-            "FITTYP",
-            &f.to_string(),
-            "Magic Formula version code",
-        );
+        kv(out, "FITTYP", &f.to_string(), "Magic Formula version code");
     }
-    if let Some(v) = tir.model.longvl {
-        kn(&mut out, "LONGVL", v, "reference speed V0, m/s");
-    }
-    if let Some(v) = tir.model.vxlow {
-        kn(&mut out, "VXLOW", v, "low-speed threshold, m/s");
-    }
+    kn_opt(out, "LONGVL", tir.model.longvl, "reference speed V0, m/s");
+    kn_opt(out, "VXLOW", tir.model.vxlow, "low-speed threshold, m/s");
     if let Some(side) = &tir.model.tyreside {
         if side.contains('\'') || side.contains('\n') || side.contains('\r') {
             return Err(tir.invalid(
@@ -1027,119 +1044,104 @@ pub fn write_tir(tir: &Tir) -> Result<String, TirError> {
                 "contains a quote or line break and cannot be written",
             ));
         }
-        kv(&mut out, "TYRESIDE", &format!("'{side}'"), "measured side");
+        kv(out, "TYRESIDE", &format!("'{side}'"), "measured side");
     }
+    Ok(())
+}
 
-    header(&mut out, "DIMENSION");
+/// `[DIMENSION]`.
+fn write_dimension(out: &mut String, d: &TirDimension) {
+    header(out, "DIMENSION");
     kn(
-        &mut out,
+        out,
         "UNLOADED_RADIUS",
-        tir.dimension.unloaded_radius,
+        d.unloaded_radius,
         "free tyre radius R0, m",
     );
-    if let Some(v) = tir.dimension.width {
-        kn(&mut out, "WIDTH", v, "nominal section width, m");
-    }
-    if let Some(v) = tir.dimension.aspect_ratio {
-        kn(&mut out, "ASPECT_RATIO", v, "nominal aspect ratio");
-    }
-    if let Some(v) = tir.dimension.rim_radius {
-        kn(&mut out, "RIM_RADIUS", v, "nominal rim radius, m");
-    }
+    kn_opt(out, "WIDTH", d.width, "nominal section width, m");
+    kn_opt(out, "ASPECT_RATIO", d.aspect_ratio, "nominal aspect ratio");
+    kn_opt(out, "RIM_RADIUS", d.rim_radius, "nominal rim radius, m");
+}
 
-    header(&mut out, "VERTICAL");
-    kn(
-        &mut out,
-        "FNOMIN",
-        tir.vertical.fnomin,
-        "nominal wheel load, N",
+/// `[VERTICAL]`.
+fn write_vertical(out: &mut String, v: &TirVertical) {
+    header(out, "VERTICAL");
+    kn(out, "FNOMIN", v.fnomin, "nominal wheel load, N");
+    kn_opt(
+        out,
+        "VERTICAL_STIFFNESS",
+        v.vertical_stiffness,
+        "vertical stiffness, N/m",
     );
-    if let Some(v) = tir.vertical.vertical_stiffness {
-        kn(&mut out, "VERTICAL_STIFFNESS", v, "vertical stiffness, N/m");
-    }
-    if let Some(v) = tir.vertical.vertical_damping {
-        kn(&mut out, "VERTICAL_DAMPING", v, "vertical damping, N s/m");
-    }
+    kn_opt(
+        out,
+        "VERTICAL_DAMPING",
+        v.vertical_damping,
+        "vertical damping, N s/m",
+    );
+}
 
-    let s = &tir.scaling;
-    header(&mut out, "SCALING_COEFFICIENTS");
-    kn(&mut out, "LFZO", s.lfzo, "scale factor of nominal load");
-    kn(&mut out, "LCX", s.lcx, "scale factor of Fx shape factor");
-    kn(&mut out, "LMUX", s.lmux, "scale factor of Fx peak friction");
-    kn(&mut out, "LEX", s.lex, "scale factor of Fx curvature");
-    kn(&mut out, "LKX", s.lkx, "scale factor of Fx slip stiffness");
+/// `[SCALING_COEFFICIENTS]`.
+fn write_scaling(out: &mut String, s: &ScalingCoefficients) {
+    header(out, "SCALING_COEFFICIENTS");
+    kn(out, "LFZO", s.lfzo, "scale factor of nominal load");
+    kn(out, "LCX", s.lcx, "scale factor of Fx shape factor");
+    kn(out, "LMUX", s.lmux, "scale factor of Fx peak friction");
+    kn(out, "LEX", s.lex, "scale factor of Fx curvature");
+    kn(out, "LKX", s.lkx, "scale factor of Fx slip stiffness");
+    kn(out, "LHX", s.lhx, "scale factor of Fx horizontal shift");
+    kn(out, "LVX", s.lvx, "scale factor of Fx vertical shift");
     kn(
-        &mut out,
-        "LHX",
-        s.lhx,
-        "scale factor of Fx horizontal shift",
-    );
-    kn(&mut out, "LVX", s.lvx, "scale factor of Fx vertical shift");
-    kn(
-        &mut out,
+        out,
         "LSGKP",
         s.lsgkp,
         "scale factor of Fx relaxation length",
     );
+}
 
-    let c = &tir.longitudinal;
-    header(&mut out, "LONGITUDINAL_COEFFICIENTS");
-    kn(&mut out, "PCX1", c.pcx1, "shape factor Cfx");
-    kn(&mut out, "PDX1", c.pdx1, "friction mux at Fznom");
-    kn(&mut out, "PDX2", c.pdx2, "variation of mux with load");
-    kn(
-        &mut out,
-        "PDX3",
-        c.pdx3,
-        "variation of mux with camber squared",
-    );
-    kn(&mut out, "PEX1", c.pex1, "curvature Efx at Fznom");
-    kn(&mut out, "PEX2", c.pex2, "variation of Efx with load");
-    kn(
-        &mut out,
-        "PEX3",
-        c.pex3,
-        "variation of Efx with load squared",
-    );
-    kn(&mut out, "PEX4", c.pex4, "factor in Efx while driving");
-    kn(&mut out, "PKX1", c.pkx1, "slip stiffness Kfx/Fz at Fznom");
-    kn(&mut out, "PKX2", c.pkx2, "variation of Kfx/Fz with load");
-    kn(&mut out, "PKX3", c.pkx3, "exponent in Kfx/Fz with load");
-    kn(&mut out, "PHX1", c.phx1, "horizontal shift Shx at Fznom");
-    kn(&mut out, "PHX2", c.phx2, "variation of Shx with load");
-    kn(&mut out, "PVX1", c.pvx1, "vertical shift Svx/Fz at Fznom");
-    kn(&mut out, "PVX2", c.pvx2, "variation of Svx/Fz with load");
-    match &tir.relaxation {
+/// `[LONGITUDINAL_COEFFICIENTS]` with the relaxation data (PTX or a `[STRUCTURAL]` section).
+fn write_longitudinal(
+    out: &mut String,
+    c: &LongitudinalCoefficients,
+    relaxation: Option<&TirRelaxation>,
+) {
+    header(out, "LONGITUDINAL_COEFFICIENTS");
+    kn(out, "PCX1", c.pcx1, "shape factor Cfx");
+    kn(out, "PDX1", c.pdx1, "friction mux at Fznom");
+    kn(out, "PDX2", c.pdx2, "variation of mux with load");
+    kn(out, "PDX3", c.pdx3, "variation of mux with camber squared");
+    kn(out, "PEX1", c.pex1, "curvature Efx at Fznom");
+    kn(out, "PEX2", c.pex2, "variation of Efx with load");
+    kn(out, "PEX3", c.pex3, "variation of Efx with load squared");
+    kn(out, "PEX4", c.pex4, "factor in Efx while driving");
+    kn(out, "PKX1", c.pkx1, "slip stiffness Kfx/Fz at Fznom");
+    kn(out, "PKX2", c.pkx2, "variation of Kfx/Fz with load");
+    kn(out, "PKX3", c.pkx3, "exponent in Kfx/Fz with load");
+    kn(out, "PHX1", c.phx1, "horizontal shift Shx at Fznom");
+    kn(out, "PHX2", c.phx2, "variation of Shx with load");
+    kn(out, "PVX1", c.pvx1, "vertical shift Svx/Fz at Fznom");
+    kn(out, "PVX2", c.pvx2, "variation of Svx/Fz with load");
+    match relaxation {
         Some(TirRelaxation::Ptx { ptx1, ptx2, ptx3 }) => {
-            kn(
-                &mut out,
-                "PTX1",
-                *ptx1,
-                "relaxation length SigKap0/Fz at Fznom",
-            );
-            kn(&mut out, "PTX2", *ptx2, "variation of SigKap0/Fz with load");
-            kn(&mut out, "PTX3", *ptx3, "exponent of SigKap0/Fz with load");
+            kn(out, "PTX1", *ptx1, "relaxation length SigKap0/Fz at Fznom");
+            kn(out, "PTX2", *ptx2, "variation of SigKap0/Fz with load");
+            kn(out, "PTX3", *ptx3, "exponent of SigKap0/Fz with load");
         }
         Some(TirRelaxation::Carcass {
             longitudinal_stiffness,
             pcfx1,
             pcfx2,
         }) => {
-            header(&mut out, "STRUCTURAL");
+            header(out, "STRUCTURAL");
             kn(
-                &mut out,
+                out,
                 "LONGITUDINAL_STIFFNESS",
                 *longitudinal_stiffness,
                 "longitudinal carcass stiffness, N/m",
             );
+            kn(out, "PCFX1", *pcfx1, "linear load dependence of stiffness");
             kn(
-                &mut out,
-                "PCFX1",
-                *pcfx1,
-                "linear load dependence of stiffness",
-            );
-            kn(
-                &mut out,
+                out,
                 "PCFX2",
                 *pcfx2,
                 "quadratic load dependence of stiffness",
@@ -1147,7 +1149,6 @@ pub fn write_tir(tir: &Tir) -> Result<String, TirError> {
         }
         None => {}
     }
-    Ok(out)
 }
 
 /// Writes a typed parameter set to a `.tir` file.
