@@ -2,6 +2,7 @@
 use super::{ModelArgs, load};
 use crate::error::Result;
 use crate::model::{BodyParent, Model};
+use crate::world::{InputKind, InputSpec, World};
 use std::sync::Arc;
 
 /// Load and validate a model; print its structure.
@@ -45,6 +46,46 @@ pub fn check(model: &Model) -> Result<()> {
         model.urdf.links.len(),
         model.urdf.joints.len()
     );
+    print_bodies(model);
+    print_joints_and_dofs(model, &w);
+    print_elements(model, &w);
+    let sensors = crate::sensor::SensorSet::new(&w)?;
+    println!("sensor channels ({}):", sensors.channels.len());
+    for c in &sensors.channels {
+        println!(
+            "  {:<32} {:>8} Hz  [{}]",
+            c.name,
+            c.rate_hz,
+            if c.unit.is_empty() { "?" } else { c.unit }
+        );
+    }
+    if !w.inputs.is_empty() {
+        println!("inputs:");
+        for i in &w.inputs {
+            println!("  {:<24} {}", i.name, input_description(model, &w, i));
+        }
+    }
+    if let Some(d) = &model.desc.driver {
+        println!(
+            "driver: speed of '{}', {:?}, torque demands into {}",
+            d.speed_link,
+            d.profile,
+            d.torque_inputs.join(", ")
+        );
+    }
+    let s = &model.desc.scenario;
+    println!(
+        "scenario: {} s at dt = {} s, outputs at {} Hz, equilibrium start: {}",
+        s.duration, s.dt, s.output_rate_hz, s.equilibrium
+    );
+    for wmsg in &model.warnings {
+        println!("warning: {wmsg}");
+    }
+    Ok(())
+}
+
+/// Prints the bodies with their mass, parent and URDF links.
+fn print_bodies(model: &Model) {
     println!(
         "bodies ({}; fixed joints merged, body 0 = world):",
         model.bodies.len()
@@ -72,6 +113,10 @@ pub fn check(model: &Model) -> Result<()> {
             links.join(", ")
         );
     }
+}
+
+/// Prints the multibody joints, the loop closures, the DOF count and the total mass.
+fn print_joints_and_dofs(model: &Model, w: &World) {
     println!("multibody joints ({}):", model.joints.len());
     for j in &model.joints {
         println!(
@@ -106,6 +151,10 @@ pub fn check(model: &Model) -> Result<()> {
         tree as isize - nc as isize
     );
     println!("total mass: {:.3} kg", model.total_mass());
+}
+
+/// Prints the force elements with their bodies and output channels.
+fn print_elements(model: &Model, w: &World) {
     println!("force elements ({}):", w.elements.len());
     for (e, on) in w.elements.iter().zip(&w.enabled) {
         let bodies: Vec<&str> = e
@@ -137,71 +186,42 @@ pub fn check(model: &Model) -> Result<()> {
             println!("      outputs: {}", list.join(", "));
         }
     }
-    let sensors = crate::sensor::SensorSet::new(&w)?;
-    println!("sensor channels ({}):", sensors.channels.len());
-    for c in &sensors.channels {
-        println!(
-            "  {:<32} {:>8} Hz  [{}]",
-            c.name,
-            c.rate_hz,
-            if c.unit.is_empty() { "?" } else { c.unit }
-        );
-    }
-    if !w.inputs.is_empty() {
-        println!("inputs:");
-        for i in &w.inputs {
-            let what = match &i.kind {
-                crate::world::InputKind::Force { element } => {
-                    format!(
-                        "force or torque [N or N m] of element '{}'",
-                        w.elements[*element].name()
-                    )
-                }
-                crate::world::InputKind::Road { slot } => {
-                    let under: Vec<&str> = w
-                        .elements
-                        .iter()
-                        .filter(|e| e.excitation_slot() == Some(*slot))
-                        .map(|e| e.name())
-                        .collect();
-                    format!("road height [m] under {}", under.join(", "))
-                }
-                crate::world::InputKind::Prescribed {
-                    body,
-                    direction,
-                    free,
-                } => format!(
-                    "prescribed motion [m] of body '{}' along ({:.3}, {:.3}, {:.3}){}",
-                    model.bodies[*body].name,
-                    direction.x,
-                    direction.y,
-                    direction.z,
-                    if *free {
-                        ", other DOF free"
-                    } else {
-                        ", other DOF held"
-                    }
-                ),
-                crate::world::InputKind::Signal => "signal read by elements".to_string(),
-            };
-            println!("  {:<24} {what}", i.name);
+}
+
+/// What an input drives, in words.
+fn input_description(model: &Model, w: &World, i: &InputSpec) -> String {
+    match &i.kind {
+        InputKind::Force { element } => {
+            format!(
+                "force or torque [N or N m] of element '{}'",
+                w.elements[*element].name()
+            )
         }
+        InputKind::Road { slot } => {
+            let under: Vec<&str> = w
+                .elements
+                .iter()
+                .filter(|e| e.excitation_slot() == Some(*slot))
+                .map(|e| e.name())
+                .collect();
+            format!("road height [m] under {}", under.join(", "))
+        }
+        InputKind::Prescribed {
+            body,
+            direction,
+            free,
+        } => format!(
+            "prescribed motion [m] of body '{}' along ({:.3}, {:.3}, {:.3}){}",
+            model.bodies[*body].name,
+            direction.x,
+            direction.y,
+            direction.z,
+            if *free {
+                ", other DOF free"
+            } else {
+                ", other DOF held"
+            }
+        ),
+        InputKind::Signal => "signal read by elements".to_string(),
     }
-    if let Some(d) = &model.desc.driver {
-        println!(
-            "driver: speed of '{}', {:?}, torque demands into {}",
-            d.speed_link,
-            d.profile,
-            d.torque_inputs.join(", ")
-        );
-    }
-    let s = &model.desc.scenario;
-    println!(
-        "scenario: {} s at dt = {} s, outputs at {} Hz, equilibrium start: {}",
-        s.duration, s.dt, s.output_rate_hz, s.equilibrium
-    );
-    for wmsg in &model.warnings {
-        println!("warning: {wmsg}");
-    }
-    Ok(())
 }
