@@ -466,17 +466,7 @@ fn build_inputs(
     for (name, inp) in &model.desc.inputs {
         let what = format!("inputs.{name}");
         let k = inputs.len();
-        let dir = |v: &[f64; 3]| -> Result<DVec3> {
-            let a = DVec3::from_array(*v);
-            if a.length() > 1e-12 && a.is_finite() {
-                Ok(a.normalize())
-            } else {
-                Err(Error::input(
-                    &model.path,
-                    format!("{what}: direction must be a non-zero vector"),
-                ))
-            }
-        };
+        let dir = |v: &[f64; 3]| input_direction(model, &what, v);
         let mut fixed = Vec::new();
         let kind = match inp {
             InputDesc::Force {
@@ -546,53 +536,18 @@ fn build_inputs(
                     element: elements.len() - 1,
                 }
             }
-            InputDesc::Road { tyre } => {
-                let slot = tyre_slots
-                    .iter()
-                    .find(|(n, _)| n == tyre)
-                    .map(|(_, s)| *s)
-                    .ok_or_else(|| {
-                        let names: Vec<String> =
-                            tyre_slots.iter().map(|(n, _)| n.clone()).collect();
-                        Error::input(
-                            &model.path,
-                            format!(
-                                "{what}: '{tyre}' is not a tyre element{}",
-                                crate::model::overrides::suggest(tyre, &names, "elements")
-                            ),
-                        )
-                    })?;
-                InputKind::Road { slot }
-            }
+            InputDesc::Road { tyre } => InputKind::Road {
+                slot: road_slot(model, &what, tyre, &tyre_slots)?,
+            },
             InputDesc::PrescribedMotion {
                 link,
                 direction,
                 others,
                 fixed: fixed_links,
             } => {
-                let lf = model.resolve_link(link, &what)?;
-                if model.bodies[lf.body].parent != BodyParent::Free {
-                    return Err(Error::input(
-                        &model.path,
-                        format!(
-                            "{what}: prescribed motion needs a free body (a link below a floating joint); '{link}' is not one"
-                        ),
-                    ));
-                }
-                for l in fixed_links {
-                    let lfx = model.resolve_link(l, &format!("{what}.fixed"))?;
-                    if model.bodies[lfx.body].parent != BodyParent::Free || lfx.body == lf.body {
-                        return Err(Error::input(
-                            &model.path,
-                            format!(
-                                "{what}.fixed: '{l}' must be a free body (a link below a floating joint) other than the driven link '{link}'"
-                            ),
-                        ));
-                    }
-                    fixed.push(lfx.body);
-                }
+                let body = prescribed_body(model, &what, link, fixed_links, &mut fixed)?;
                 InputKind::Prescribed {
-                    body: lf.body,
+                    body,
                     direction: dir(direction)?,
                     free: *others == crate::model::description::PrescribedOthers::Free,
                 }
@@ -606,6 +561,75 @@ fn build_inputs(
         });
     }
     Ok(inputs)
+}
+
+/// The unit direction of input `what`; an error for a zero or non-finite vector.
+fn input_direction(model: &Model, what: &str, v: &[f64; 3]) -> Result<DVec3> {
+    let a = DVec3::from_array(*v);
+    if a.length() > 1e-12 && a.is_finite() {
+        Ok(a.normalize())
+    } else {
+        Err(Error::input(
+            &model.path,
+            format!("{what}: direction must be a non-zero vector"),
+        ))
+    }
+}
+
+/// Excitation slot of the tyre element named `tyre` (`tyre_slots`: name and slot of each tyre).
+fn road_slot(
+    model: &Model,
+    what: &str,
+    tyre: &str,
+    tyre_slots: &[(String, usize)],
+) -> Result<usize> {
+    tyre_slots
+        .iter()
+        .find(|(n, _)| n == tyre)
+        .map(|(_, s)| *s)
+        .ok_or_else(|| {
+            let names: Vec<String> = tyre_slots.iter().map(|(n, _)| n.clone()).collect();
+            Error::input(
+                &model.path,
+                format!(
+                    "{what}: '{tyre}' is not a tyre element{}",
+                    crate::model::overrides::suggest(tyre, &names, "elements")
+                ),
+            )
+        })
+}
+
+/// The free body driven by a prescribed motion of `link`; the free bodies
+/// of `fixed_links` are appended to `fixed`.
+fn prescribed_body(
+    model: &Model,
+    what: &str,
+    link: &str,
+    fixed_links: &[String],
+    fixed: &mut Vec<usize>,
+) -> Result<usize> {
+    let lf = model.resolve_link(link, what)?;
+    if model.bodies[lf.body].parent != BodyParent::Free {
+        return Err(Error::input(
+            &model.path,
+            format!(
+                "{what}: prescribed motion needs a free body (a link below a floating joint); '{link}' is not one"
+            ),
+        ));
+    }
+    for l in fixed_links {
+        let lfx = model.resolve_link(l, &format!("{what}.fixed"))?;
+        if model.bodies[lfx.body].parent != BodyParent::Free || lfx.body == lf.body {
+            return Err(Error::input(
+                &model.path,
+                format!(
+                    "{what}.fixed: '{l}' must be a free body (a link below a floating joint) other than the driven link '{link}'"
+                ),
+            ));
+        }
+        fixed.push(lfx.body);
+    }
+    Ok(lf.body)
 }
 
 /// The road: one wheel site per tyre, x relative to the foremost tyre.
