@@ -36,6 +36,45 @@ impl CheckCmd {
     }
 }
 
+/// Resolves `[analysis]` against the channels (as `run` does) and lists its
+/// spectra and maps with their order lines.
+fn print_analysis(model: &Model, channels: &[crate::sensor::Channel]) -> Result<()> {
+    let Some(a) = &model.desc.analysis else {
+        return Ok(());
+    };
+    let p = crate::analysis::plan(a, channels)
+        .map_err(|e| crate::error::Error::input(&model.path, e))?;
+    println!(
+        "analysis: {} traces, {} spectra, {} maps (written by run --plots DIR)",
+        p.traces.len(),
+        p.spectra.len(),
+        p.maps.len()
+    );
+    let lines = |l: &[crate::analysis::lines::Line]| {
+        l.iter()
+            .map(|x| x.label.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for s in &p.spectra {
+        println!(
+            "  spectrum_{:<22} {}  lines: {}",
+            s.name,
+            s.desc.channels.join(", "),
+            lines(&s.lines)
+        );
+    }
+    for m in &p.maps {
+        println!(
+            "  stft_{:<26} {}  lines: {}",
+            m.name,
+            m.desc.channel,
+            lines(&m.lines)
+        );
+    }
+    Ok(())
+}
+
 /// `emvib check`.
 pub fn check(model: &Model) -> Result<()> {
     let w = crate::world::World::new(Arc::new(model.clone()))?;
@@ -59,6 +98,7 @@ pub fn check(model: &Model) -> Result<()> {
             if c.unit.is_empty() { "?" } else { c.unit }
         );
     }
+    print_analysis(model, &sensors.channels)?;
     if !w.inputs.is_empty() {
         println!("inputs:");
         for i in &w.inputs {
