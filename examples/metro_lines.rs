@@ -133,7 +133,9 @@ fn main() {
     ];
     let mut results = Vec::new();
     for (label, sets) in &cases {
-        let mut s: Vec<String> = sets.iter().map(|x| x.to_string()).collect();
+        // The mesh's transmitted load is not among the shipped sensor's outputs.
+        let mut s = vec![r#"sensors.mesh_1.outputs=["force","mesh_frequency","load"]"#.to_string()];
+        s.extend(sets.iter().map(|x| x.to_string()));
         s.extend(extra.iter().cloned());
         let t0 = std::time::Instant::now();
         let ch = match run(&s, duration, &channels) {
