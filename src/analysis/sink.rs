@@ -108,23 +108,20 @@ impl Sink for AnalysisSink {
             }
         };
         let stepwise: Vec<bool> = self.plan.traces.iter().map(|t| t.stepwise).collect();
-        for j in &self.plan.spectra {
-            match render_spectrum(j, &self.records, &tr) {
+        // Spectra, then maps: one file stem and entity kind each.
+        let spectra = self.plan.spectra.iter().map(|j| {
+            let r = render_spectrum(j, &self.records, &tr);
+            ("spectrum", &j.name, r)
+        });
+        let maps = self.plan.maps.iter().map(|j| {
+            let r = render_map(j, &self.records, &tr, &stepwise);
+            ("stft", &j.name, r)
+        });
+        for (kind, name, r) in spectra.chain(maps) {
+            match r {
                 Ok(r) => self.emit(
-                    format!("spectrum_{}", j.name),
-                    format!("analysis/spectrum/{}", j.name),
-                    r,
-                    &mut files,
-                    artifacts,
-                )?,
-                Err(m) => self.skip(m, artifacts),
-            }
-        }
-        for j in &self.plan.maps {
-            match render_map(j, &self.records, &tr, &stepwise) {
-                Ok(r) => self.emit(
-                    format!("stft_{}", j.name),
-                    format!("analysis/stft/{}", j.name),
+                    format!("{kind}_{name}"),
+                    format!("analysis/{kind}/{name}"),
                     r,
                     &mut files,
                     artifacts,
