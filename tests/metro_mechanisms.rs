@@ -167,18 +167,31 @@ fn hexagonal_flux_path_gives_the_six_step_sixth_order_torque() {
 #[test]
 #[ignore = "needs the unfinished hexagonal flux path; the hanger moment agreed with the estimate (1.04 vs 0.94 N m) but stood only 4x over the background"]
 fn motor_hanger_carries_the_stator_reaction_of_the_torque_ripple() {
+    hanger_transfer(&["railway.drive.flux_path=hexagonal_in_field_weakening"]);
+}
+
+#[test]
+fn motor_hanger_carries_the_circular_dtc_torque_ripple() {
+    // The shipped circular flux path: a smaller 6 f1 ripple (1.6 N m at
+    // 300 N m), the same transfer through the hanger.
+    hanger_transfer(&[]);
+}
+
+/// The hanger moment at 6 f1 against the single-DOF estimate, with the
+/// drive's flux path `extra` (none: the shipped circular path).
+fn hanger_transfer(extra: &[&str]) {
     // Motor bogie on the rolling rig at 59.6 km/h (2360 rpm), 300 N m per
     // motor, hexagonal flux path: the 6 f1 ripple of the electromagnetic
     // torque acts on the stator, which turns on its hanger (I_yy = 25 kg m²,
     // k = 5e6 N m/rad, c = 1.2e3 N m s/rad); the hanger passes
     // T_6 |k + jωc| / |k − I ω² + jωc| to the frame (the frame is 45 × the
     // stator's pitch inertia... it barely turns at 480 Hz).
-    let sets = [
+    let mut sets = vec![
         "railway.rig_speed_kmh=59.6",
         "elements.drive_1.reference={type=\"torque\",torque_nm=300.0}",
-        "railway.drive.flux_path=hexagonal_in_field_weakening",
         "switches.track=false",
     ];
+    sets.extend_from_slice(extra);
     let ch = run(
         "models/metro_bogie_rig.toml",
         &sets,
@@ -207,7 +220,7 @@ fn motor_hanger_carries_the_stator_reaction_of_the_torque_ripple() {
     let tr =
         (k * k + (w * c).powi(2)).sqrt() / ((k - i_yy * w * w).powi(2) + (w * c).powi(2)).sqrt();
     eprintln!(
-        "f1 {f1:.2} Hz: torque ripple at 6 f1 {t6:.1} N m; hanger moment {m6:.2} N m ({:.0}x background); single-DOF estimate {:.2} N m (transmissibility {tr:.4})",
+        "f1 {f1:.2} Hz: torque ripple at 6 f1 {t6:.3} N m; hanger moment {m6:.4} N m ({:.2}x background); single-DOF estimate {:.4} N m (transmissibility {tr:.4})",
         m6 / mbg,
         t6 * tr
     );
