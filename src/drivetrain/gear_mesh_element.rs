@@ -112,15 +112,7 @@ fn v3(a: [f64; 3]) -> DVec3 {
 }
 
 impl ForceElement for GearMeshElement {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        "gear_mesh"
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn advance(&mut self, s: &StateView, dt: f64) {
         let f = self.law.quasi_static_force(&self.mesh_state(s));
         if !f.is_finite() {
@@ -158,7 +150,7 @@ impl ForceElement for GearMeshElement {
         0.5 * f.stiffness_n_per_m * db * db
     }
     fn outputs(&self) -> Vec<String> {
-        [
+        crate::force::output_names(&[
             "force",
             "deflection",
             "transmission_error",
@@ -169,10 +161,7 @@ impl ForceElement for GearMeshElement {
             "efficiency",
             "mesh_frequency",
             "load",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        ])
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let f = self.mesh_force(s);

@@ -67,15 +67,7 @@ impl ShaftCoupling {
 }
 
 impl ForceElement for ShaftCoupling {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, _, t, axis) = self.state(s);
         out.add_torque(self.shafts[0].child, -axis * t);

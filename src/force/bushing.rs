@@ -49,15 +49,7 @@ impl Bushing {
 }
 
 impl ForceElement for Bushing {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (d, dd, th, w, f1, f2) = self.deflection(s);
         let f_local = self.f0 - (self.k * d + self.c * dd);
@@ -75,10 +67,7 @@ impl ForceElement for Bushing {
             + 0.5 * (self.kr * th * th).element_sum()
     }
     fn outputs(&self) -> Vec<String> {
-        ["fx", "fy", "fz", "tx", "ty", "tz", "dx", "dy", "dz"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        crate::force::output_names(&["fx", "fy", "fz", "tx", "ty", "tz", "dx", "dy", "dz"])
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (d, dd, th, w, _, _) = self.deflection(s);

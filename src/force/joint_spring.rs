@@ -65,15 +65,7 @@ pub fn apply_joint_force(
 }
 
 impl ForceElement for JointSpring {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let q = self.generalized_force(s);
         apply_joint_force(s, out, self.joint, self.kind, self.parent, self.child, q);

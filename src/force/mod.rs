@@ -165,6 +165,28 @@ pub trait ForceElement: Send + Sync {
     }
 }
 
+/// The `name`, `type_name` (the kind's [`build::ElementKind::TYPE`]) and
+/// `group` methods of an element with `name` and `group` fields.
+macro_rules! element_identity {
+    () => {
+        fn name(&self) -> &str {
+            &self.name
+        }
+        fn type_name(&self) -> &'static str {
+            <Self as $crate::force::build::ElementKind>::TYPE
+        }
+        fn group(&self) -> Option<&str> {
+            self.group.as_deref()
+        }
+    };
+}
+pub(crate) use element_identity;
+
+/// Output channel names as owned strings (for [`ForceElement::outputs`]).
+pub(crate) fn output_names(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}
+
 /// A controller: once per step, before the elements advance, it reads the
 /// body states and writes named inputs (a driver's torque demands). Built
 /// from its description section through [`registry::CONTROLLERS`].

@@ -42,15 +42,7 @@ impl SpringDamper {
 }
 
 impl ForceElement for SpringDamper {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (l, ld, u) = self.kinematics(s);
         let t = self.k * (l - self.l0) + self.c * ld;

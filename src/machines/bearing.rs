@@ -124,15 +124,7 @@ impl Bearing {
 }
 
 impl ForceElement for Bearing {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let b = self.state(s);
         out.add_at_point(s, self.rotor, b.point, b.force);
@@ -147,12 +139,9 @@ impl ForceElement for Bearing {
             + self.kt * b.tilt.length_squared())
     }
     fn outputs(&self) -> Vec<String> {
-        [
+        crate::force::output_names(&[
             "ex", "ey", "ez", "e_radial", "tilt", "fx", "fy", "fz", "ez_dyn",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        ])
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let b = self.state(s);

@@ -59,15 +59,7 @@ impl HubMotor {
 }
 
 impl ForceElement for HubMotor {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         if let Some(u) = &self.umf {
             if let Some((f_s, f_r, p)) = u.forces(s, self.stator, self.rotor) {
@@ -84,17 +76,14 @@ impl ForceElement for HubMotor {
         out.add_torque(self.stator, -a * t);
     }
     fn outputs(&self) -> Vec<String> {
-        let mut v: Vec<String> = [
+        let mut v = crate::force::output_names(&[
             "torque",
             "demand",
             "omega_m",
             "speed_rpm",
             "theta_m",
             "power",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        ]);
         v.extend(self.drive.outputs());
         // A drive with phase currents always lists the UMF channels (zero
         // with the UMF off), so a recording keeps its layout across ablations.

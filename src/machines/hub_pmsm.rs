@@ -180,7 +180,7 @@ impl HubDrive for PmsmHub {
         self.last.map(|s| s.torque_mean).unwrap_or(0.0)
     }
     fn outputs(&self) -> Vec<String> {
-        [
+        crate::force::output_names(&[
             "i_a",
             "i_b",
             "i_c",
@@ -190,10 +190,7 @@ impl HubDrive for PmsmHub {
             "f_s",
             "f_c",
             "torque_end",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        ])
     }
     fn eval_outputs(&self, out: &mut Vec<f64>) {
         let f_c = self.pole_pairs * self.omega_m / std::f64::consts::TAU;

@@ -167,15 +167,7 @@ impl TractionDrive {
 }
 
 impl ForceElement for TractionDrive {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn advance(&mut self, s: &StateView, dt: f64) {
         let w = self.rotor_speeds(s);
         let n = self.motors.len() as f64;

@@ -40,15 +40,7 @@ impl RunningResistance {
 }
 
 impl ForceElement for RunningResistance {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, f) = self.force(s);
         let p = self.at.world(s);

@@ -365,15 +365,7 @@ impl WheelRail {
 }
 
 impl ForceElement for WheelRail {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn advance(&mut self, _s: &StateView, _dt: f64) {
         self.running = true;
     }
@@ -401,7 +393,7 @@ impl ForceElement for WheelRail {
         hertz + 0.5 * e.flange * e.flange / self.k_flange.max(f64::MIN_POSITIVE)
     }
     fn outputs(&self) -> Vec<String> {
-        [
+        crate::force::output_names(&[
             "normal",
             "longitudinal",
             "lateral",
@@ -418,10 +410,7 @@ impl ForceElement for WheelRail {
             "rail_y",
             "kappa_x",
             "kappa_y",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        ])
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let e = self.evaluate(s);

@@ -31,15 +31,7 @@ impl AirResistance {
 }
 
 impl ForceElement for AirResistance {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, r) = self.resistance(s);
         if r != 0.0 {

@@ -166,15 +166,7 @@ impl MagicFormulaTyre {
 }
 
 impl ForceElement for MagicFormulaTyre {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let c = self.contact(s);
         if !(c.fz > 0.0) {
@@ -197,7 +189,7 @@ impl ForceElement for MagicFormulaTyre {
         }
     }
     fn outputs(&self) -> Vec<String> {
-        [
+        crate::force::output_names(&[
             "fx",
             "fz",
             "kappa",
@@ -208,10 +200,7 @@ impl ForceElement for MagicFormulaTyre {
             "deflection",
             "road_z",
             "carcass_u",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        ])
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let c = self.contact(s);

@@ -40,15 +40,7 @@ impl PointTyre {
 }
 
 impl ForceElement for PointTyre {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, _, fz) = self.contact(s);
         let c = self.wheel.world(s);

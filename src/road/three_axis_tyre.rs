@@ -167,15 +167,7 @@ impl ThreeAxisTyre {
 }
 
 impl ForceElement for ThreeAxisTyre {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let c = self.contact(s);
         if c.in_contact {
@@ -191,10 +183,7 @@ impl ForceElement for ThreeAxisTyre {
         }
     }
     fn outputs(&self) -> Vec<String> {
-        ["fx", "fy", "fz", "dx", "dy", "dz", "road_z"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        crate::force::output_names(&["fx", "fy", "fz", "dx", "dy", "dz", "road_z"])
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let c = self.contact(s);
