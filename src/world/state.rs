@@ -13,6 +13,16 @@ pub struct SavedState {
     t: f64,
 }
 
+/// The multibody `mi` of a joint set.
+fn multibody(set: &MultibodyJointSet, mi: MultibodyIndex) -> &Multibody {
+    set.get_multibody(mi).expect("multibody")
+}
+
+/// The multibody `mi` of a joint set, mutable.
+fn multibody_mut(set: &mut MultibodyJointSet, mi: MultibodyIndex) -> &mut Multibody {
+    set.get_multibody_mut(mi).expect("multibody")
+}
+
 impl World {
     /// Saves positions and velocities.
     pub fn save_state(&self) -> SavedState {
@@ -21,11 +31,7 @@ impl World {
         for bl in &self.blocks {
             match bl.kind {
                 BlockKind::Multibody(mi) => {
-                    let mb = self
-                        .phys
-                        .multibody_joints
-                        .get_multibody(mi)
-                        .expect("multibody");
+                    let mb = multibody(&self.phys.multibody_joints, mi);
                     let joints = mb.links().map(|l| *l.joint()).collect();
                     multibodies.push((joints, mb.generalized_velocity().iter().copied().collect()));
                 }
@@ -50,11 +56,7 @@ impl World {
                 BlockKind::Multibody(mi) => {
                     let (joints, vel) = &s.multibodies[im];
                     im += 1;
-                    let mb = self
-                        .phys
-                        .multibody_joints
-                        .get_multibody_mut(mi)
-                        .expect("multibody");
+                    let mb = multibody_mut(&mut self.phys.multibody_joints, mi);
                     for (k, j) in joints.iter().enumerate() {
                         mb.link_mut(k).expect("link").joint = *j;
                     }
@@ -78,30 +80,41 @@ impl World {
 
     /// Applies a tangent displacement `dq` (length `ndofs`) to the positions.
     pub fn displace(&mut self, dq: &[f64]) {
-        assert_eq!(dq.len(), self.ndofs);
+        self.per_block(
+            dq,
+            |mb, bodies, d| {
+                mb.apply_displacements(d);
+                mb.forward_kinematics(bodies, false);
+                mb.update_rigid_bodies(bodies, true);
+            },
+            |rb, d| {
+                let p = *rb.position();
+                let r = quat_from_rotation_vector(DVec3::new(d[3], d[4], d[5])) * p.rotation;
+                let np =
+                    Pose::from_parts(p.translation + DVec3::new(d[0], d[1], d[2]), r.normalize());
+                rb.set_position(np, false);
+            },
+        );
+    }
+
+    /// Hands each block its slice of `v` (length `ndofs`): a multibody with
+    /// the body set, or a free body; then refreshes the state view.
+    fn per_block(
+        &mut self,
+        v: &[f64],
+        mut multi: impl FnMut(&mut Multibody, &mut RigidBodySet, &[f64]),
+        mut free: impl FnMut(&mut RigidBody, &[f64]),
+    ) {
+        assert_eq!(v.len(), self.ndofs);
         for bl in self.blocks.clone() {
-            let d = &dq[bl.offset..bl.offset + bl.ndofs];
+            let d = &v[bl.offset..bl.offset + bl.ndofs];
             match bl.kind {
-                BlockKind::Multibody(mi) => {
-                    let mb = self
-                        .phys
-                        .multibody_joints
-                        .get_multibody_mut(mi)
-                        .expect("multibody");
-                    mb.apply_displacements(d);
-                    mb.forward_kinematics(&self.phys.bodies, false);
-                    mb.update_rigid_bodies(&mut self.phys.bodies, true);
-                }
-                BlockKind::Free(b) => {
-                    let rb = &mut self.phys.bodies[self.handles[b]];
-                    let p = *rb.position();
-                    let r = quat_from_rotation_vector(DVec3::new(d[3], d[4], d[5])) * p.rotation;
-                    let np = Pose::from_parts(
-                        p.translation + DVec3::new(d[0], d[1], d[2]),
-                        r.normalize(),
-                    );
-                    rb.set_position(np, false);
-                }
+                BlockKind::Multibody(mi) => multi(
+                    multibody_mut(&mut self.phys.multibody_joints, mi),
+                    &mut self.phys.bodies,
+                    d,
+                ),
+                BlockKind::Free(b) => free(&mut self.phys.bodies[self.handles[b]], d),
             }
         }
         self.refresh();
@@ -113,11 +126,7 @@ impl World {
         for bl in &self.blocks {
             match bl.kind {
                 BlockKind::Multibody(mi) => {
-                    let mb = self
-                        .phys
-                        .multibody_joints
-                        .get_multibody(mi)
-                        .expect("multibody");
+                    let mb = multibody(&self.phys.multibody_joints, mi);
                     v[bl.offset..bl.offset + bl.ndofs]
                         .copy_from_slice(mb.generalized_velocity().as_slice());
                 }
@@ -133,26 +142,14 @@ impl World {
 
     /// Sets generalized velocities and refreshes the state view.
     pub fn set_velocities(&mut self, v: &[f64]) {
-        assert_eq!(v.len(), self.ndofs);
-        for bl in self.blocks.clone() {
-            let d = &v[bl.offset..bl.offset + bl.ndofs];
-            match bl.kind {
-                BlockKind::Multibody(mi) => {
-                    let mb = self
-                        .phys
-                        .multibody_joints
-                        .get_multibody_mut(mi)
-                        .expect("multibody");
-                    mb.generalized_velocity_mut().copy_from_slice(d);
-                }
-                BlockKind::Free(b) => {
-                    let rb = &mut self.phys.bodies[self.handles[b]];
-                    rb.set_linvel(DVec3::new(d[0], d[1], d[2]), false);
-                    rb.set_angvel(DVec3::new(d[3], d[4], d[5]), false);
-                }
-            }
-        }
-        self.refresh();
+        self.per_block(
+            v,
+            |mb, _, d| mb.generalized_velocity_mut().copy_from_slice(d),
+            |rb, d| {
+                rb.set_linvel(DVec3::new(d[0], d[1], d[2]), false);
+                rb.set_angvel(DVec3::new(d[3], d[4], d[5]), false);
+            },
+        );
     }
 
     /// Global DOF index of a joint's first coordinate.
