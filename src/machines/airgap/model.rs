@@ -59,6 +59,23 @@ pub struct AirgapOutput {
     pub eccentricity_ratio: f64,
 }
 
+impl AirgapOutput {
+    /// The output of stator force `f = F_x + i F_z` and stator torque
+    /// `t_stator`, the rotor taking the reactions.
+    fn from_stator(f: Complex64, t_stator: f64, psi: [f64; 3], eps: f64) -> Self {
+        AirgapOutput {
+            f_stator_x: f.re,
+            f_stator_z: f.im,
+            f_rotor_x: -f.re,
+            f_rotor_z: -f.im,
+            torque_rotor: -t_stator,
+            torque_stator: t_stator,
+            flux_linkage_abc: psi,
+            eccentricity_ratio: eps,
+        }
+    }
+}
+
 /// Reference result of the α-quadrature.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QuadratureOutput {
@@ -745,16 +762,7 @@ impl AirgapModel {
                 }
             }
             let psi = psi.map(|v| 2.0 * PI * l * r * v);
-            Ok(AirgapOutput {
-                f_stator_x: f.re,
-                f_stator_z: f.im,
-                f_rotor_x: -f.re,
-                f_rotor_z: -f.im,
-                torque_rotor: -t_stator,
-                torque_stator: t_stator,
-                flux_linkage_abc: psi,
-                eccentricity_ratio: eps,
-            })
+            Ok(AirgapOutput::from_stator(f, t_stator, psi, eps))
         })
     }
 
@@ -815,16 +823,7 @@ impl AirgapModel {
             self.linkage(&ebr, 1),
             self.linkage(&ebr, 2),
         ];
-        Ok(AirgapOutput {
-            f_stator_x: f.re,
-            f_stator_z: f.im,
-            f_rotor_x: -f.re,
-            f_rotor_z: -f.im,
-            torque_rotor: -t_stator,
-            torque_stator: t_stator,
-            flux_linkage_abc: psi,
-            eccentricity_ratio: eps,
-        })
+        Ok(AirgapOutput::from_stator(f, t_stator, psi, eps))
     }
 
     /// Complex amplitude of the stress wave of spatial order `order` (eqs. 24–27)
