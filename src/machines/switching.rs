@@ -69,6 +69,42 @@ const I_ZERO: f64 = 1e-10;
 const T_TOL: f64 = 1e-14;
 /// Spacing of crossing checks inside long sub-intervals [s].
 const CHECK_SPACING: f64 = 2.0e-5;
+
+/// Number of event check points over a span `h` (spacing [`CHECK_SPACING`], at most 16).
+fn check_points(h: f64) -> usize {
+    ((h / CHECK_SPACING) as usize + 1).min(16)
+}
+
+/// Bisects `[lo, hi]` (`bad(hi)` holds) down to [`T_TOL`]; returns the upper end.
+fn bisect(mut lo: f64, mut hi: f64, bad: impl Fn(f64) -> bool) -> f64 {
+    while hi - lo > T_TOL {
+        let mid = 0.5 * (lo + hi);
+        if bad(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if mid == lo && mid == hi {
+            break;
+        }
+    }
+    hi
+}
+
+/// The first time in `(0, h]` where `bad` holds: checked at
+/// [`check_points`] points, then bisected (`None`: nowhere).
+fn first_event(h: f64, bad: impl Fn(f64) -> bool) -> Option<f64> {
+    let n = check_points(h);
+    let mut prev = 0.0;
+    for k in 1..=n {
+        let tk = h * k as f64 / n as f64;
+        if bad(tk) {
+            return Some(bisect(prev, tk, &bad).max(f64::MIN_POSITIVE));
+        }
+        prev = tk;
+    }
+    None
+}
 /// Node spacing of the RK4 open-leg solver for salient machines [s].
 const OPEN_RK4_STEP: f64 = 5.0e-8;
 /// Most RK4 nodes per open-leg call.
@@ -700,7 +736,7 @@ impl Engine<'_> {
         }
         let dep = &dep[..n_dep];
         if !dep.is_empty() {
-            let n = ((h / CHECK_SPACING) as usize + 1).min(16);
+            let n = check_points(h);
             let mut prev = 0.0;
             'outer: for k in 1..=n {
                 let tk = h * k as f64 / n as f64;
@@ -709,18 +745,9 @@ impl Engine<'_> {
                 for &x in dep {
                     if st.sign[x] * phase_current(ab, x) <= 0.0 {
                         // Bisection on the exact solution.
-                        let (mut lo, mut hi) = (prev, tk);
-                        while hi - lo > T_TOL {
-                            let mid = 0.5 * (lo + hi);
-                            if st.sign[x] * phase_current(seg.eval(mid).1, x) <= 0.0 {
-                                hi = mid;
-                            } else {
-                                lo = mid;
-                            }
-                            if mid == lo && mid == hi {
-                                break;
-                            }
-                        }
+                        let hi = bisect(prev, tk, |mid| {
+                            st.sign[x] * phase_current(seg.eval(mid).1, x) <= 0.0
+                        });
                         if best.is_none_or(|(tb, _)| hi < tb) {
                             best = Some((hi, x));
                         }
@@ -831,32 +858,10 @@ impl Engine<'_> {
             (v - c.v_pos).min(c.v_neg - v)
         };
         let s_cross = |tau: f64| others_dep && ref_sign != 0.0 && ref_sign * seg.eval(tau) <= 0.0;
-        let n = ((span / CHECK_SPACING) as usize + 1).min(16);
-        let mut tau_end = span;
-        let mut event = false;
-        let mut prev = 0.0;
-        for k in 1..=n {
-            let tk = span * k as f64 / n as f64;
-            let bad = |tau: f64| s_cross(tau) || window(tau) < 0.0;
-            if bad(tk) {
-                let (mut lo, mut hi) = (prev, tk);
-                while hi - lo > T_TOL {
-                    let mid = 0.5 * (lo + hi);
-                    if bad(mid) {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                    if mid == lo && mid == hi {
-                        break;
-                    }
-                }
-                tau_end = hi.max(f64::MIN_POSITIVE);
-                event = true;
-                break;
-            }
-            prev = tk;
-        }
+        let (tau_end, event) = match first_event(span, |tau| s_cross(tau) || window(tau) < 0.0) {
+            Some(tau) => (tau, true),
+            None => (span, false),
+        };
         let p = 1.5 * m.pole_pairs() as f64;
         let (psi, dl) = (m.psi_f(), m.l_d() - m.l_q());
         gl5(tau_end, |tau, w| {
@@ -900,29 +905,7 @@ impl Engine<'_> {
             let (lo, hi, _, _) = self.zero_window(chars, theta + omega * tau, omega);
             lo > hi
         };
-        let n = ((h / CHECK_SPACING) as usize + 1).min(16);
-        let mut tau_end = h;
-        let mut prev = 0.0;
-        for k in 1..=n {
-            let tk = h * k as f64 / n as f64;
-            if infeasible(tk) {
-                let (mut lo, mut hi) = (prev, tk);
-                while hi - lo > T_TOL {
-                    let mid = 0.5 * (lo + hi);
-                    if infeasible(mid) {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                    if mid == lo && mid == hi {
-                        break;
-                    }
-                }
-                tau_end = hi.max(f64::MIN_POSITIVE);
-                break;
-            }
-            prev = tk;
-        }
+        let tau_end = first_event(h, infeasible).unwrap_or(h);
         let poles_at = |tau: f64| {
             let th = theta + omega * tau;
             let (lo, hi, _, _) = self.zero_window(chars, th, omega);
