@@ -117,16 +117,14 @@ impl OutputSet {
     /// when it is an input or already claimed.
     pub fn claim(&mut self, path: &Path, what: &str) -> Result<()> {
         let r = resolve(path);
-        for (ri, shown) in &self.inputs {
-            if *ri == r {
-                return Err(Error::input(
-                    path,
-                    format!(
-                        "{what} would overwrite the input file {} read by this run; choose another output path",
-                        shown.display()
-                    ),
-                ));
-            }
+        if let Some(shown) = self.input_at(&r) {
+            return Err(Error::input(
+                path,
+                format!(
+                    "{what} would overwrite the input file {} read by this run; choose another output path",
+                    shown.display()
+                ),
+            ));
         }
         for (ro, shown, w) in &self.outputs {
             if *ro == r {
@@ -156,19 +154,24 @@ impl OutputSet {
     /// Claims a folder that will receive files (`--plots DIR`): refused when
     /// it is one of the input files.
     pub fn claim_dir(&mut self, dir: &Path, what: &str) -> Result<()> {
-        let r = resolve(dir);
-        for (ri, shown) in &self.inputs {
-            if *ri == r {
-                return Err(Error::input(
-                    dir,
-                    format!(
-                        "{what} names the input file {}, not a folder",
-                        shown.display()
-                    ),
-                ));
-            }
+        match self.input_at(&resolve(dir)) {
+            Some(shown) => Err(Error::input(
+                dir,
+                format!(
+                    "{what} names the input file {}, not a folder",
+                    shown.display()
+                ),
+            )),
+            None => Ok(()),
         }
-        Ok(())
+    }
+
+    /// The input file (as given) that resolves to `r`, if any.
+    fn input_at(&self, r: &Path) -> Option<&Path> {
+        self.inputs
+            .iter()
+            .find(|(ri, _)| ri == r)
+            .map(|(_, shown)| shown.as_path())
     }
 }
 
@@ -237,7 +240,7 @@ impl OutputFile {
                 .open(&partial)
                 .map_err(io)?;
             #[cfg(unix)]
-            {
+            let id = {
                 if !try_lock(&f).map_err(io)? {
                     return Err(Error::input(
                         target,
@@ -254,29 +257,19 @@ impl OutputFile {
                     Ok(m) if file_id(&m) == mine => {}
                     _ => continue,
                 }
-                f.set_len(0).map_err(io)?;
-                return Ok(OutputFile {
-                    target: target.to_path_buf(),
-                    partial,
-                    file: Some(f),
-                    buf: Vec::with_capacity(1 << 16),
-                    good: 0,
-                    id: mine,
-                    fail_after: None,
-                });
-            }
-            #[cfg(not(unix))]
-            {
-                f.set_len(0).map_err(io)?;
-                return Ok(OutputFile {
-                    target: target.to_path_buf(),
-                    partial,
-                    file: Some(f),
-                    buf: Vec::with_capacity(1 << 16),
-                    good: 0,
-                    fail_after: None,
-                });
-            }
+                mine
+            };
+            f.set_len(0).map_err(io)?;
+            return Ok(OutputFile {
+                target: target.to_path_buf(),
+                partial,
+                file: Some(f),
+                buf: Vec::with_capacity(1 << 16),
+                good: 0,
+                #[cfg(unix)]
+                id,
+                fail_after: None,
+            });
         }
         Err(Error::output(
             target,
