@@ -205,13 +205,7 @@ mod tests {
                 frame_w: frame,
             },
         ];
-        let s = StateView {
-            t: 0.0,
-            bodies: &bodies,
-            joints: &joints,
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, &bodies, &joints, &[], &[]);
         let (tw, rate, t, axis) = c.state(&s);
         assert!((tw - (0.01 - 0.004 - 1e-3)).abs() < 1e-12);
         assert!((rate - 2.0).abs() < 1e-12);

@@ -77,6 +77,25 @@ pub struct StateView<'a> {
     pub inputs: &'a [f64],
 }
 
+impl<'a> StateView<'a> {
+    /// A view of the given state parts.
+    pub fn new(
+        t: f64,
+        bodies: &'a [BodyState],
+        joints: &'a [JointState],
+        excitation: &'a [Excitation],
+        inputs: &'a [f64],
+    ) -> Self {
+        StateView {
+            t,
+            bodies,
+            joints,
+            excitation,
+            inputs,
+        }
+    }
+}
+
 /// Accumulated wrenches per body (world axes, about the centre of mass).
 #[derive(Clone, Debug)]
 pub struct Forces {

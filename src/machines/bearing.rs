@@ -281,13 +281,7 @@ mod tests {
     }
 
     fn eval(b: &Bearing, st: &[BodyState]) -> Forces {
-        let s = StateView {
-            t: 0.0,
-            bodies: st,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, st, &[], &[], &[]);
         let mut f = Forces::new(3);
         b.add_forces(&s, &mut f);
         f
@@ -338,13 +332,7 @@ mod tests {
             angvel: DVec3::ZERO,
         };
         let st = states(r);
-        let s = StateView {
-            t: 0.0,
-            bodies: &st,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, &st, &[], &[], &[]);
         b.advance(&s, 1e-3);
         let mut out = Vec::new();
         b.eval_outputs(&s, &mut out);

@@ -336,13 +336,7 @@ mod tests {
             },
         ];
         let inputs = [120.0];
-        let s = StateView {
-            t: 0.0,
-            bodies: &st,
-            joints: &[],
-            excitation: &[],
-            inputs: &inputs,
-        };
+        let s = StateView::new(0.0, &st, &[], &[], &inputs);
         let mut f = Forces::new(3);
         m.add_forces(&s, &mut f);
         assert!((f.tau[2] - DVec3::new(0.0, 120.0, 0.0)).length() < 1e-12);

@@ -648,13 +648,7 @@ mod tests {
     }
 
     fn view(b: &[BodyState]) -> StateView<'_> {
-        StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        }
+        StateView::new(0.0, b, &[], &[], &[])
     }
 
     /// Left wheel (centre of mass on its rolling circle, y = b) at height

@@ -133,13 +133,7 @@ mod tests {
                 angvel: DVec3::ZERO,
             },
         ];
-        let s = StateView {
-            t: 0.0,
-            bodies: &st,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, &st, &[], &[], &[]);
         let mut f = Forces::new(2);
         e.add_forces(&s, &mut f);
         let fa = air_drag_paper_n(0.32, 2.1, 65.0);

@@ -379,13 +379,7 @@ mod tests {
     }
 
     fn view<'a>(b: &'a [BodyState], ex: &'a [Excitation]) -> StateView<'a> {
-        StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: ex,
-            inputs: &[],
-        }
+        StateView::new(0.0, b, &[], ex, &[])
     }
 
     /// Steady force for an imposed slip κ at speed vx and load fz.

@@ -346,13 +346,7 @@ mod tests {
 
     fn eval(t: &ThreeAxisTyre, b: &[BodyState], h: f64, hd: f64) -> Forces {
         let ex = [Excitation { z: h, zd: hd }];
-        let s = StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: &ex,
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, b, &[], &ex, &[]);
         let mut f = Forces::new(2);
         t.add_forces(&s, &mut f);
         f
@@ -426,13 +420,7 @@ mod tests {
     }
 
     fn view<'a>(b: &'a [BodyState], ex: &'a [Excitation]) -> StateView<'a> {
-        StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: ex,
-            inputs: &[],
-        }
+        StateView::new(0.0, b, &[], ex, &[])
     }
 
     #[test]

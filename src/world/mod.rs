@@ -133,6 +133,19 @@ impl World {
         }
     }
 
+    /// The elements (mutable) and their switches, beside a view of the
+    /// current state.
+    fn elements_and_view(&mut self) -> (&mut [Box<dyn ForceElement>], &[bool], StateView<'_>) {
+        let s = StateView::new(
+            self.t,
+            &self.states,
+            &self.jstates,
+            &self.excitation,
+            &self.input_values,
+        );
+        (&mut self.elements, &self.enabled, s)
+    }
+
     /// Recomputes body and joint states from rapier.
     pub fn refresh(&mut self) {
         let bodies = &self.phys.bodies;
@@ -216,14 +229,8 @@ impl World {
     /// ([`ForceElement::set_reference`]); [`crate::sim::prepare`] calls it
     /// after the static equilibrium.
     pub fn set_reference_state(&mut self) {
-        let s = StateView {
-            t: self.t,
-            bodies: &self.states,
-            joints: &self.jstates,
-            excitation: &self.excitation,
-            inputs: &self.input_values,
-        };
-        for e in self.elements.iter_mut() {
+        let (elements, _, s) = self.elements_and_view();
+        for e in elements.iter_mut() {
             e.set_reference(&s);
         }
     }
@@ -252,14 +259,8 @@ impl World {
         }
         // Internal states of elements advance over [t, t + dt] from the current state.
         {
-            let s = StateView {
-                t: self.t,
-                bodies: &self.states,
-                joints: &self.jstates,
-                excitation: &self.excitation,
-                inputs: &self.input_values,
-            };
-            for (e, on) in self.elements.iter_mut().zip(&self.enabled) {
+            let (elements, enabled, s) = self.elements_and_view();
+            for (e, on) in elements.iter_mut().zip(enabled) {
                 if *on {
                     e.advance(&s, dt);
                 }
