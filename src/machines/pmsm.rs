@@ -341,22 +341,18 @@ impl PmsmDrive {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(bad("dt", dt, "step must be finite and > 0 s"));
         }
-        if !theta_m_start.is_finite() {
-            return Err(bad(
-                "theta_m_start",
-                theta_m_start,
-                "rotor angle must be finite",
-            ));
-        }
-        if !omega_m.is_finite() {
-            return Err(bad("omega_m", omega_m, "rotor speed must be finite"));
-        }
-        if !torque_demand.is_finite() {
-            return Err(bad(
+        for (name, value, hint) in [
+            ("theta_m_start", theta_m_start, "rotor angle must be finite"),
+            ("omega_m", omega_m, "rotor speed must be finite"),
+            (
                 "torque_demand",
                 torque_demand,
                 "torque demand must be finite",
-            ));
+            ),
+        ] {
+            if !value.is_finite() {
+                return Err(bad(name, value, hint));
+            }
         }
         let kin = Kinematics {
             t_ref: self.t,
