@@ -236,6 +236,22 @@ impl SegmentFft {
         }
         &self.output
     }
+
+    /// `Σ |X_k|²` over the segments of `x` (bins `0..=n/2`) and the number
+    /// of segments.
+    fn power_sum(&mut self, x: &[f64], cfg: &WelchConfig) -> (Vec<f64>, usize) {
+        let n = cfg.nperseg;
+        let mut acc = vec![0.0; n / 2 + 1];
+        let mut k_seg = 0usize;
+        for s in cfg.segment_starts(x.len()) {
+            let xk = self.transform(&x[s..s + n]);
+            for (a, c) in acc.iter_mut().zip(xk) {
+                *a += c.norm_sqr();
+            }
+            k_seg += 1;
+        }
+        (acc, k_seg)
+    }
 }
 
 /// One-sided power spectral density.
@@ -280,15 +296,7 @@ pub fn welch_psd(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Psd> {
     validate_common(x, fs, cfg)?;
     let n = cfg.nperseg;
     let mut eng = SegmentFft::new(cfg)?;
-    let mut acc = vec![0.0; n / 2 + 1];
-    let mut k_seg = 0usize;
-    for s in cfg.segment_starts(x.len()) {
-        let xk = eng.transform(&x[s..s + n]);
-        for (a, c) in acc.iter_mut().zip(xk) {
-            *a += c.norm_sqr();
-        }
-        k_seg += 1;
-    }
+    let (acc, k_seg) = eng.power_sum(x, cfg);
     let scale = 1.0 / (fs * eng.s2 * k_seg as f64);
     let density = acc
         .iter()
@@ -471,15 +479,7 @@ pub fn amplitude_spectrum(x: &[f64], fs: f64, cfg: &WelchConfig) -> Result<Ampli
             reason: "window has zero coherent gain".into(),
         });
     }
-    let mut acc = vec![0.0; n / 2 + 1];
-    let mut k_seg = 0usize;
-    for s in cfg.segment_starts(x.len()) {
-        let xk = eng.transform(&x[s..s + n]);
-        for (a, c) in acc.iter_mut().zip(xk) {
-            *a += c.norm_sqr();
-        }
-        k_seg += 1;
-    }
+    let (acc, k_seg) = eng.power_sum(x, cfg);
     let amplitude = acc
         .iter()
         .enumerate()
