@@ -213,12 +213,8 @@ pub fn rolling_start(w: &mut World) -> Result<()> {
             continue;
         };
         let what = format!("elements.{name}");
-        let lf = model.resolve_link(&d.wheel, &what)?;
-        let x0 = w.body_states()[lf.body].pose;
-        let axle_l = DVec3::from_array(d.axle.unwrap_or([0.0, 1.0, 0.0])).normalize();
-        let axle = x0.rotation * (lf.x_body_link.rotation * axle_l);
-        let c = tp(&x0, model.point_in_body(lf, d.centre));
-        spin[lf.body] = Some((axle * (v0 / d.rolling_radius), c));
+        let (body, axle, c) = w.wheel_axis(&d.wheel, d.axle, d.centre, &what)?;
+        spin[body] = Some((axle * (v0 / d.rolling_radius), c));
     }
     w.set_rolling_velocities(v0, &spin)
 }

@@ -10,6 +10,25 @@
 use super::*;
 
 impl World {
+    /// A wheel's body, spin axis and centre, in the world at the current
+    /// pose (`axle` and `centre` in the wheel link's frame, `axle` default
+    /// `[0, 1, 0]`).
+    pub fn wheel_axis(
+        &self,
+        wheel: &str,
+        axle: Option<[f64; 3]>,
+        centre: [f64; 3],
+        what: &str,
+    ) -> Result<(usize, DVec3, DVec3)> {
+        let model = &self.model;
+        let lf = model.resolve_link(wheel, what)?;
+        let x0 = self.body_states()[lf.body].pose;
+        let axle_l = DVec3::from_array(axle.unwrap_or([0.0, 1.0, 0.0])).normalize();
+        let axle = x0.rotation * (lf.x_body_link.rotation * axle_l);
+        let c = tp(&x0, model.point_in_body(lf, centre));
+        Ok((lf.body, axle, c))
+    }
+
     /// Sets every generalized velocity from the forward speed `v0` [m/s] and
     /// per-body spins `(ω [rad/s, world], a point on the spin axis [m, world])`.
     pub fn set_rolling_velocities(

@@ -49,12 +49,8 @@ pub fn apply(w: &mut World) -> Result<()> {
     for (name, e) in &model.desc.elements {
         if let Some(d) = e.get::<WheelRail>() {
             let what = format!("elements.{name}");
-            let lf = model.resolve_link(&d.wheel, &what)?;
-            let x0 = w.body_states()[lf.body].pose;
-            let axle_l = DVec3::from_array(d.axle.unwrap_or([0.0, 1.0, 0.0])).normalize();
-            let axle = x0.rotation * (lf.x_body_link.rotation * axle_l);
-            let c = tp(&x0, model.point_in_body(lf, d.centre));
-            spin[lf.body] = Some((axle * ((v0 + v_rig) / r0), c));
+            let (body, axle, c) = w.wheel_axis(&d.wheel, d.axle, d.centre, &what)?;
+            spin[body] = Some((axle * ((v0 + v_rig) / r0), c));
         }
     }
     // Gears drive pinions, couplings pass spins on; repeat until settled.
