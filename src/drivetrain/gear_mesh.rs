@@ -604,6 +604,27 @@ mod tests {
     use super::*;
     use realfft::RealFftPlanner;
 
+    /// The mesh state of `x = [θ_p, θ_g, ω_p, ω_g]`.
+    fn mesh_state(x: [f64; 4]) -> MeshState {
+        MeshState {
+            pinion_angle_rad: x[0],
+            gear_angle_rad: x[1],
+            pinion_speed_rad_s: x[2],
+            gear_speed_rad_s: x[3],
+        }
+    }
+
+    /// One classical Runge–Kutta step of `ẋ = rhs(x)`.
+    fn rk4(x: &mut [f64; 4], dt: f64, rhs: impl Fn([f64; 4]) -> [f64; 4]) {
+        let k1 = rhs(*x);
+        let k2 = rhs(std::array::from_fn(|j| x[j] + 0.5 * dt * k1[j]));
+        let k3 = rhs(std::array::from_fn(|j| x[j] + 0.5 * dt * k2[j]));
+        let k4 = rhs(std::array::from_fn(|j| x[j] + dt * k3[j]));
+        for j in 0..4 {
+            x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+    }
+
     fn ideal_spec() -> GearMeshSpec {
         GearMeshSpec {
             double_to_single_stiffness_ratio: 1.0,
@@ -727,12 +748,7 @@ mod tests {
         let delta0 = f0 / mesh.spec().mean_mesh_stiffness_n_per_m;
         let mut x = [0.0, -delta0 / g.base_radius_gear, wp0, wp0 / g.ratio];
         let rhs = |x: [f64; 4]| {
-            let f = mesh.mesh_force(&MeshState {
-                pinion_angle_rad: x[0],
-                gear_angle_rad: x[1],
-                pinion_speed_rad_s: x[2],
-                gear_speed_rad_s: x[3],
-            });
+            let f = mesh.mesh_force(&mesh_state(x));
             [
                 x[2],
                 x[3],
@@ -742,19 +758,8 @@ mod tests {
         };
         let mut out = Vec::with_capacity(steps);
         for i in 0..steps {
-            let k1 = rhs(x);
-            let k2 = rhs(std::array::from_fn(|j| x[j] + 0.5 * dt * k1[j]));
-            let k3 = rhs(std::array::from_fn(|j| x[j] + 0.5 * dt * k2[j]));
-            let k4 = rhs(std::array::from_fn(|j| x[j] + dt * k3[j]));
-            for j in 0..4 {
-                x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
-            let f = mesh.mesh_force(&MeshState {
-                pinion_angle_rad: x[0],
-                gear_angle_rad: x[1],
-                pinion_speed_rad_s: x[2],
-                gear_speed_rad_s: x[3],
-            });
+            rk4(&mut x, dt, rhs);
+            let f = mesh.mesh_force(&mesh_state(x));
             out.push(((i + 1) as f64 * dt, f.force_n, f.gear_torque_nm, x[2]));
         }
         out
@@ -795,12 +800,12 @@ mod tests {
             let f: Vec<f64> = (0..25_000)
                 .map(|i| {
                     let t = i as f64 * dt;
-                    mesh.mesh_force(&MeshState {
-                        pinion_angle_rad: wp * t,
-                        gear_angle_rad: wp * t / g.ratio - delta0 / g.base_radius_gear,
-                        pinion_speed_rad_s: wp,
-                        gear_speed_rad_s: wp / g.ratio,
-                    })
+                    mesh.mesh_force(&mesh_state([
+                        wp * t,
+                        wp * t / g.ratio - delta0 / g.base_radius_gear,
+                        wp,
+                        wp / g.ratio,
+                    ]))
                     .force_n
                 })
                 .collect();
@@ -873,25 +878,14 @@ mod tests {
             0.5 * jp * x[2] * x[2] + 0.5 * jg * x[3] * x[3] + 0.5 * k * d * d
         };
         let rhs = |x: [f64; 4]| {
-            let f = mesh.mesh_force(&MeshState {
-                pinion_angle_rad: x[0],
-                gear_angle_rad: x[1],
-                pinion_speed_rad_s: x[2],
-                gear_speed_rad_s: x[3],
-            });
+            let f = mesh.mesh_force(&mesh_state(x));
             [x[2], x[3], f.pinion_torque_nm / jp, f.gear_torque_nm / jg]
         };
         let e0 = energy(x);
         let dt = 1e-6;
         let mut worst: f64 = 0.0;
         for _ in 0..20_000 {
-            let k1 = rhs(x);
-            let k2 = rhs(std::array::from_fn(|j| x[j] + 0.5 * dt * k1[j]));
-            let k3 = rhs(std::array::from_fn(|j| x[j] + 0.5 * dt * k2[j]));
-            let k4 = rhs(std::array::from_fn(|j| x[j] + dt * k3[j]));
-            for j in 0..4 {
-                x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
+            rk4(&mut x, dt, rhs);
             worst = worst.max((energy(x) / e0 - 1.0).abs());
         }
         eprintln!("relative energy drift over 20 ms: {worst:.2e}");
@@ -938,12 +932,12 @@ mod tests {
             ..GearMeshSpec::metro_default()
         })
         .unwrap();
-        let f = lossless.mesh_force(&MeshState {
-            pinion_angle_rad: 0.3,
-            gear_angle_rad: 0.3 / g.ratio - 2e-5,
-            pinion_speed_rad_s: 100.0,
-            gear_speed_rad_s: 100.0 / g.ratio,
-        });
+        let f = lossless.mesh_force(&mesh_state([
+            0.3,
+            0.3 / g.ratio - 2e-5,
+            100.0,
+            100.0 / g.ratio,
+        ]));
         let layout = MeshLayout {
             centre_direction: [0.6, 0.0, -0.8],
             axis: [0.0, 1.0, 0.0],
@@ -964,12 +958,12 @@ mod tests {
         assert!((-tp_axis - f.pinion_torque_nm).abs() < 1e-9 * f.force_n.abs());
         assert!((tg_axis - f.gear_torque_nm).abs() < 1e-9 * f.force_n.abs());
         // With losses the housing torque closes the balance.
-        let fl = mesh.mesh_force(&MeshState {
-            pinion_angle_rad: 0.3,
-            gear_angle_rad: 0.3 / g.ratio - 2e-4,
-            pinion_speed_rad_s: 100.0,
-            gear_speed_rad_s: 100.0 / g.ratio,
-        });
+        let fl = mesh.mesh_force(&mesh_state([
+            0.3,
+            0.3 / g.ratio - 2e-4,
+            100.0,
+            100.0 / g.ratio,
+        ]));
         let wl = mesh.wrench_3d(&fl, &layout);
         let arm = cross(layout.centre_direction.map(|v| a * v), wl.force_on_gear);
         for (i, arm_i) in arm.iter().enumerate() {

@@ -546,32 +546,26 @@ mod tests {
         let r = 0.423;
         let v = 15.0;
         let dl = 0.05;
+        let rolling = |f: &ContactFrame| {
+            ContactKinematics::from_rigid_motion(
+                f,
+                1e-4,
+                0.0,
+                [v, 0.0, 0.0],
+                [0.0, v / r, 0.0],
+                [0.0, 0.0, -r],
+                [0.0; 3],
+                [0.0; 3],
+            )
+        };
         let fr = ContactFrame::wheelset_wheel(0.0, dl, true);
-        let k = ContactKinematics::from_rigid_motion(
-            &fr,
-            1e-4,
-            0.0,
-            [v, 0.0, 0.0],
-            [0.0, v / r, 0.0],
-            [0.0, 0.0, -r],
-            [0.0; 3],
-            [0.0; 3],
-        );
+        let k = rolling(&fr);
         assert!(k.slip_x_m_s.abs() < 1e-9 && k.slip_y_m_s.abs() < 1e-12);
         assert!((k.rolling_speed_m_s - v).abs() < 1e-9);
         assert!((k.spin_rad_s / v + dl.sin() / r).abs() < 1e-12);
         // Right wheel: opposite sign.
         let frr = ContactFrame::wheelset_wheel(0.0, dl, false);
-        let kr = ContactKinematics::from_rigid_motion(
-            &frr,
-            1e-4,
-            0.0,
-            [v, 0.0, 0.0],
-            [0.0, v / r, 0.0],
-            [0.0, 0.0, -r],
-            [0.0; 3],
-            [0.0; 3],
-        );
+        let kr = rolling(&frr);
         assert!((kr.spin_rad_s / v - dl.sin() / r).abs() < 1e-12);
         // Yawed wheelset running straight: lateral slip −V sin ψ along t_y.
         let psi = 2e-3;
