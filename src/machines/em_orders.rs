@@ -91,7 +91,6 @@ mod tests {
     use crate::machines::airgap::{AirgapModel, MachineGeometry};
     use crate::machines::pmsm::{PmsmDrive, PmsmDriveConfig};
     use num_complex::Complex64;
-    use rustfft::FftPlanner;
     use std::f64::consts::TAU;
 
     /// Signed spectrum (e^{−i2πft} convention) with a periodic Hann window,
@@ -114,17 +113,10 @@ mod tests {
             })
             .collect();
         let sw: f64 = w.iter().sum();
-        let mut buf: Vec<Complex64> = x.iter().zip(&w).map(|(v, w)| v * w).collect();
-        FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-        (0..n)
-            .map(|k| {
-                let kk = if k <= n / 2 {
-                    k as i64
-                } else {
-                    k as i64 - n as i64
-                };
-                (-(kk as f64) * fs / n as f64, buf[k].norm() / sw)
-            })
+        let buf: Vec<Complex64> = x.iter().zip(&w).map(|(v, w)| v * w).collect();
+        crate::machines::signed_fft(buf)
+            .into_iter()
+            .map(|(kk, c)| (-(kk as f64) * fs / n as f64, c.norm() / sw))
             .collect()
     }
 

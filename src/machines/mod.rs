@@ -31,3 +31,26 @@ pub mod bearing;
 pub mod hub_motor;
 pub mod hub_umf;
 pub mod traction_drive;
+
+/// Forward FFT of `buf`, each bin with its signed index (`k − n` above
+/// `n/2`); for the spectra of the tests.
+#[cfg(test)]
+pub(crate) fn signed_fft(
+    mut buf: Vec<num_complex::Complex64>,
+) -> Vec<(i64, num_complex::Complex64)> {
+    let n = buf.len();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut buf);
+    buf.into_iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let kk = if k <= n / 2 {
+                k as i64
+            } else {
+                k as i64 - n as i64
+            };
+            (kk, c)
+        })
+        .collect()
+}

@@ -80,19 +80,13 @@ fn amplitude_spectrum(x: &[f64]) -> Vec<f64> {
 /// units of f_r, |C_f|).
 fn signed_spectrum(x: &[Complex64]) -> Vec<(i64, f64)> {
     let n = x.len();
-    let mut buf = x.to_vec();
-    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-    (0..n)
-        .map(|k| {
+    crate::machines::signed_fft(x.to_vec())
+        .into_iter()
+        .map(|(kk, c)| {
             // X_k = Σ x_n e^{−i2πkn/N} picks e^{+i2πkn/N}: frequency f = −k (mod N) in
             // the e^{−i2πft} convention.
-            let kk = if k <= n / 2 {
-                k as i64
-            } else {
-                k as i64 - n as i64
-            };
             let f = -kk;
-            (f, buf[k].norm() / n as f64)
+            (f, c.norm() / n as f64)
         })
         .collect()
 }
