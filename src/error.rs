@@ -56,3 +56,13 @@ impl Error {
 
 /// Result alias.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// Asserts that `r` is an error whose message contains `needle` (for tests).
+#[cfg(test)]
+#[track_caller]
+pub(crate) fn assert_err_contains<T: std::fmt::Debug, E: std::fmt::Display>(
+    r: std::result::Result<T, E>,
+    needle: &str,
+) {
+    assert!(r.unwrap_err().to_string().contains(needle));
+}

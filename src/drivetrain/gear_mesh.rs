@@ -980,11 +980,6 @@ mod tests {
         assert!(GearMesh::new(&s).is_err());
         let mut s = GearMeshSpec::metro_default();
         s.mean_mesh_stiffness_n_per_m = -1.0;
-        assert!(
-            GearMesh::new(&s)
-                .unwrap_err()
-                .to_string()
-                .contains("mean_mesh_stiffness_n_per_m")
-        );
+        crate::error::assert_err_contains(GearMesh::new(&s), "mean_mesh_stiffness_n_per_m");
     }
 }

@@ -150,18 +150,9 @@ impl ForceElement for GearMeshElement {
         0.5 * f.stiffness_n_per_m * db * db
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&[
-            "force",
-            "deflection",
-            "transmission_error",
-            "stiffness",
-            "mesh_phase",
-            "pinion_torque",
-            "gear_torque",
-            "efficiency",
-            "mesh_frequency",
-            "load",
-        ])
+        crate::force::output_names(
+            "force deflection transmission_error stiffness mesh_phase pinion_torque gear_torque efficiency mesh_frequency load",
+        )
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let f = self.mesh_force(s);

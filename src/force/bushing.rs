@@ -67,7 +67,7 @@ impl ForceElement for Bushing {
             + 0.5 * (self.kr * th * th).element_sum()
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&["fx", "fy", "fz", "tx", "ty", "tz", "dx", "dy", "dz"])
+        crate::force::output_names("fx fy fz tx ty tz dx dy dz")
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (d, dd, th, w, _, _) = self.deflection(s);

@@ -201,9 +201,10 @@ macro_rules! element_identity {
 }
 pub(crate) use element_identity;
 
-/// Output channel names as owned strings (for [`ForceElement::outputs`]).
-pub(crate) fn output_names(names: &[&str]) -> Vec<String> {
-    names.iter().map(|s| s.to_string()).collect()
+/// Output channel names, given separated by spaces, as owned strings (for
+/// [`ForceElement::outputs`]).
+pub(crate) fn output_names(names: &str) -> Vec<String> {
+    names.split_whitespace().map(str::to_string).collect()
 }
 
 /// A controller: once per step, before the elements advance, it reads the

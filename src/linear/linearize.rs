@@ -187,29 +187,28 @@ fn resolve_inputs(
     inputs: &[String],
     model_path: &std::path::Path,
 ) -> Result<Vec<usize>> {
-    let mut in_idx = Vec::new();
-    for name in inputs {
-        let k = w
-            .inputs
-            .iter()
-            .position(|i| &i.name == name)
-            .ok_or_else(|| {
-                let names: Vec<String> = w.inputs.iter().map(|i| i.name.clone()).collect();
-                Error::input(
-                    model_path,
-                    format!(
-                        "--input {name}: no such entry in [inputs] (inputs: {})",
-                        if names.is_empty() {
-                            "none".into()
-                        } else {
-                            names.join(", ")
-                        }
-                    ),
-                )
-            })?;
-        in_idx.push(k);
-    }
-    Ok(in_idx)
+    inputs
+        .iter()
+        .map(|name| {
+            w.inputs
+                .iter()
+                .position(|i| &i.name == name)
+                .ok_or_else(|| {
+                    let names: Vec<String> = w.inputs.iter().map(|i| i.name.clone()).collect();
+                    Error::input(
+                        model_path,
+                        format!(
+                            "--input {name}: no such entry in [inputs] (inputs: {})",
+                            if names.is_empty() {
+                                "none".into()
+                            } else {
+                                names.join(", ")
+                            }
+                        ),
+                    )
+                })
+        })
+        .collect()
 }
 
 /// Sensor channels of the named outputs (a sensor name gives all its channels).

@@ -139,9 +139,7 @@ impl ForceElement for Bearing {
             + self.kt * b.tilt.length_squared())
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&[
-            "ex", "ey", "ez", "e_radial", "tilt", "fx", "fy", "fz", "ez_dyn",
-        ])
+        crate::force::output_names("ex ey ez e_radial tilt fx fy fz ez_dyn")
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let b = self.state(s);

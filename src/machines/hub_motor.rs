@@ -76,14 +76,7 @@ impl ForceElement for HubMotor {
         out.add_torque(self.stator, -a * t);
     }
     fn outputs(&self) -> Vec<String> {
-        let mut v = crate::force::output_names(&[
-            "torque",
-            "demand",
-            "omega_m",
-            "speed_rpm",
-            "theta_m",
-            "power",
-        ]);
+        let mut v = crate::force::output_names("torque demand omega_m speed_rpm theta_m power");
         v.extend(self.drive.outputs());
         // A drive with phase currents always lists the UMF channels (zero
         // with the UMF off), so a recording keeps its layout across ablations.

@@ -180,17 +180,7 @@ impl HubDrive for PmsmHub {
         self.last.map(|s| s.torque_mean).unwrap_or(0.0)
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&[
-            "i_a",
-            "i_b",
-            "i_c",
-            "i_d",
-            "i_q",
-            "i_q_ref",
-            "f_s",
-            "f_c",
-            "torque_end",
-        ])
+        crate::force::output_names("i_a i_b i_c i_d i_q i_q_ref f_s f_c torque_end")
     }
     fn eval_outputs(&self, out: &mut Vec<f64>) {
         let f_c = self.pole_pairs * self.omega_m / std::f64::consts::TAU;

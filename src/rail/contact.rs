@@ -608,12 +608,7 @@ mod tests {
     fn bad_spec_is_rejected() {
         let mut s = ContactSpec::metro_default();
         s.friction_coefficient = -0.1;
-        assert!(
-            WheelRailContact::new(&s)
-                .unwrap_err()
-                .to_string()
-                .contains("friction_coefficient")
-        );
+        crate::error::assert_err_contains(WheelRailContact::new(&s), "friction_coefficient");
         let mut s = ContactSpec::metro_default();
         s.creep_regularisation_speed_m_s = 0.0;
         assert!(WheelRailContact::new(&s).is_err());

@@ -362,11 +362,6 @@ mod tests {
         assert_eq!(p.flange_force(10.5e-3, 2e-3, 2e-3), 0.0);
         let mut s = WheelRailProfileSpec::metro_default();
         s.equivalent_conicity = -0.1;
-        assert!(
-            WheelRailProfile::new(&s)
-                .unwrap_err()
-                .to_string()
-                .contains("equivalent_conicity")
-        );
+        crate::error::assert_err_contains(WheelRailProfile::new(&s), "equivalent_conicity");
     }
 }

@@ -393,24 +393,9 @@ impl ForceElement for WheelRail {
         hertz + 0.5 * e.flange * e.flange / self.k_flange.max(f64::MIN_POSITIVE)
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&[
-            "normal",
-            "longitudinal",
-            "lateral",
-            "spin_moment",
-            "creep_x",
-            "creep_y",
-            "creep_spin",
-            "saturation",
-            "penetration",
-            "lateral_offset",
-            "rolling_radius",
-            "flange",
-            "rail_z",
-            "rail_y",
-            "kappa_x",
-            "kappa_y",
-        ])
+        crate::force::output_names(
+            "normal longitudinal lateral spin_moment creep_x creep_y creep_spin saturation penetration lateral_offset rolling_radius flange rail_z rail_y kappa_x kappa_y",
+        )
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let e = self.evaluate(s);

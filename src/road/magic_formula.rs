@@ -189,18 +189,9 @@ impl ForceElement for MagicFormulaTyre {
         }
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&[
-            "fx",
-            "fz",
-            "kappa",
-            "slip",
-            "vx",
-            "omega",
-            "wheel_speed",
-            "deflection",
-            "road_z",
-            "carcass_u",
-        ])
+        crate::force::output_names(
+            "fx fz kappa slip vx omega wheel_speed deflection road_z carcass_u",
+        )
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let c = self.contact(s);

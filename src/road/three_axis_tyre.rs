@@ -183,7 +183,7 @@ impl ForceElement for ThreeAxisTyre {
         }
     }
     fn outputs(&self) -> Vec<String> {
-        crate::force::output_names(&["fx", "fy", "fz", "dx", "dy", "dz", "road_z"])
+        crate::force::output_names("fx fy fz dx dy dz road_z")
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let c = self.contact(s);
