@@ -15,7 +15,7 @@
 //! `f_hi = fs/2` this is `√(Σ G Δf)`, the RMS the spectrum represents.
 
 use super::psd::Psd;
-use super::{Result, SignalError, check_finite, check_len};
+use super::{Result, SignalError, check_finite, check_len, check_same_len};
 
 /// Summary statistics of a record.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,14 +116,7 @@ pub fn integrate_density(
     f_hi: f64,
     f_upper: Option<f64>,
 ) -> Result<f64> {
-    if freqs_hz.len() != density.len() {
-        return Err(SignalError::LengthMismatch {
-            a: "freqs_hz",
-            a_len: freqs_hz.len(),
-            b: "density",
-            b_len: density.len(),
-        });
-    }
+    check_same_len("freqs_hz", freqs_hz.len(), "density", density.len())?;
     check_len("freqs_hz", freqs_hz, 2)?;
     check_finite("freqs_hz", freqs_hz)?;
     check_finite("density", density)?;

@@ -99,6 +99,20 @@ pub(crate) fn check_len(name: &'static str, x: &[f64], needed: usize) -> Result<
     }
 }
 
+/// Checks that `a` and `b` have the same number of samples.
+pub(crate) fn check_same_len(
+    a: &'static str,
+    a_len: usize,
+    b: &'static str,
+    b_len: usize,
+) -> Result<()> {
+    if a_len != b_len {
+        Err(SignalError::LengthMismatch { a, a_len, b, b_len })
+    } else {
+        Ok(())
+    }
+}
+
 /// Checks that a scalar is finite.
 pub(crate) fn check_finite_scalar(name: &'static str, v: f64) -> Result<()> {
     if v.is_finite() {

@@ -33,7 +33,7 @@
 //! Left out: zero padding, median averaging, confidence intervals.
 
 use super::window::{WindowKind, coherent_gain};
-use super::{Result, SignalError, check_finite, check_fs};
+use super::{Result, SignalError, check_finite, check_fs, check_same_len};
 use num_complex::Complex64;
 use realfft::{RealFftPlanner, RealToComplex};
 use serde::Deserialize;
@@ -362,14 +362,7 @@ struct PairSpectra {
 }
 
 fn pair_spectra(x: &[f64], y: &[f64], fs: f64, cfg: &WelchConfig) -> Result<PairSpectra> {
-    if x.len() != y.len() {
-        return Err(SignalError::LengthMismatch {
-            a: "x",
-            a_len: x.len(),
-            b: "y",
-            b_len: y.len(),
-        });
-    }
+    check_same_len("x", x.len(), "y", y.len())?;
     validate_common(x, fs, cfg)?;
     check_finite("y", y)?;
     let n = cfg.nperseg;

@@ -21,7 +21,7 @@
 //! outside the trace).
 
 use super::psd::{SegmentFft, WelchConfig, one_sided_factor, rfft_freqs};
-use super::{Result, SignalError, check_finite, check_finite_scalar, check_fs};
+use super::{Result, SignalError, check_finite, check_finite_scalar, check_fs, check_same_len};
 
 /// What a spectrogram cell holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
@@ -175,14 +175,7 @@ pub struct FrequencyTrace {
 impl FrequencyTrace {
     /// Trace from strictly increasing times [s] and frequencies [Hz].
     pub fn new(t_s: Vec<f64>, f_hz: Vec<f64>) -> Result<Self> {
-        if t_s.len() != f_hz.len() {
-            return Err(SignalError::LengthMismatch {
-                a: "t_s",
-                a_len: t_s.len(),
-                b: "f_hz",
-                b_len: f_hz.len(),
-            });
-        }
+        check_same_len("t_s", t_s.len(), "f_hz", f_hz.len())?;
         if t_s.is_empty() {
             return Err(SignalError::TooShort {
                 name: "t_s",
