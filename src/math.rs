@@ -110,6 +110,18 @@ pub fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
+/// Weight of node `i` of composite Simpson's rule over `n` (even) intervals:
+/// 1 at the ends, 4 at odd and 2 at even inner nodes (times h/3).
+pub(crate) fn simpson_weight(i: usize, n: usize) -> f64 {
+    if i == 0 || i == n {
+        1.0
+    } else if i % 2 == 1 {
+        4.0
+    } else {
+        2.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

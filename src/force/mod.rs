@@ -79,7 +79,7 @@ pub struct StateView<'a> {
 
 impl<'a> StateView<'a> {
     /// A view of the given state parts.
-    pub fn new(
+    pub(crate) fn new(
         t: f64,
         bodies: &'a [BodyState],
         joints: &'a [JointState],

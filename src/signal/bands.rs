@@ -236,13 +236,7 @@ pub fn band_mean_of(band: &Band, g: impl Fn(f64) -> f64) -> f64 {
     let mut s = 0.0;
     for i in 0..=n {
         let u = u0 + h * i as f64;
-        let w = if i == 0 || i == n {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
+        let w = crate::math::simpson_weight(i, n);
         s += w * g(u.exp()) * u.exp();
     }
     s * h / 3.0 / band.width()

@@ -13,7 +13,7 @@ impl World {
     /// A wheel's body, spin axis and centre, in the world at the current
     /// pose (`axle` and `centre` in the wheel link's frame, `axle` default
     /// `[0, 1, 0]`).
-    pub fn wheel_axis(
+    pub(crate) fn wheel_axis(
         &self,
         wheel: &str,
         axle: Option<[f64; 3]>,

@@ -137,13 +137,7 @@ mod tests {
         let h = dt / n as f64;
         let mut acc = Mat6::zeros();
         for k in 0..=n {
-            let w = if k == 0 || k == n {
-                1.0
-            } else if k % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
+            let w = crate::math::simpson_weight(k, n);
             let e = (a * (k as f64 * h)).exp();
             acc += e * g * e.transpose() * (w * h / 3.0);
         }
