@@ -96,7 +96,9 @@
 //! (these belong to the multibody model), lubricant squeeze, temperature.
 
 use crate::rail::contact::cross;
-use crate::rail::{RailError, require_non_negative, require_positive, require_range};
+use crate::rail::{
+    RailError, require_finite, require_non_negative, require_positive, require_range,
+};
 use num_complex::Complex64;
 use serde::Deserialize;
 use std::f64::consts::PI;
@@ -380,13 +382,7 @@ impl GearMesh {
             .zip(&spec.transmission_error_phase_deg)
         {
             require_non_negative("transmission_error_um", a)?;
-            if !p.is_finite() {
-                return Err(RailError::InvalidParameter {
-                    name: "transmission_error_phase_deg",
-                    value: p,
-                    requirement: "must be finite",
-                });
-            }
+            require_finite("transmission_error_phase_deg", p)?;
             te.push((a * 1e-6, p.to_radians()));
         }
         require_non_negative(

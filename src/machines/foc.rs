@@ -79,28 +79,25 @@ pub struct FocParams {
 
 impl FocParams {
     pub fn validate(&self) -> Result<(), PmsmError> {
-        if !(self.current_limit_rms.is_finite() && self.current_limit_rms > 0.0) {
-            return Err(PmsmError::invalid(
-                "control.current_limit_rms",
-                self.current_limit_rms,
-                "current limit must be finite and > 0 A (RMS)",
-            ));
-        }
+        PmsmError::check(
+            self.current_limit_rms.is_finite() && self.current_limit_rms > 0.0,
+            "control.current_limit_rms",
+            self.current_limit_rms,
+            "current limit must be finite and > 0 A (RMS)",
+        )?;
         if let CurrentPiDesign::Manual { kp, ki } = self.current_pi {
-            if !(kp.is_finite() && kp > 0.0) {
-                return Err(PmsmError::invalid(
-                    "control.current_pi.manual.kp",
-                    kp,
-                    "proportional gain must be finite and > 0 V/A",
-                ));
-            }
-            if !(ki.is_finite() && ki >= 0.0) {
-                return Err(PmsmError::invalid(
-                    "control.current_pi.manual.ki",
-                    ki,
-                    "integral gain must be finite and >= 0 V/(A s)",
-                ));
-            }
+            PmsmError::check(
+                kp.is_finite() && kp > 0.0,
+                "control.current_pi.manual.kp",
+                kp,
+                "proportional gain must be finite and > 0 V/A",
+            )?;
+            PmsmError::check(
+                ki.is_finite() && ki >= 0.0,
+                "control.current_pi.manual.ki",
+                ki,
+                "integral gain must be finite and >= 0 V/(A s)",
+            )?;
         }
         Ok(())
     }
@@ -167,13 +164,12 @@ impl FocController {
     pub fn new(params: &FocParams, motor: &PmsmParams, u_dc: f64) -> Result<Self, PmsmError> {
         params.validate()?;
         motor.validate()?;
-        if !(u_dc.is_finite() && u_dc > 0.0) {
-            return Err(PmsmError::invalid(
-                "inverter.u_dc",
-                u_dc,
-                "DC-link voltage must be finite and > 0 V",
-            ));
-        }
+        PmsmError::check(
+            u_dc.is_finite() && u_dc > 0.0,
+            "inverter.u_dc",
+            u_dc,
+            "DC-link voltage must be finite and > 0 V",
+        )?;
         let lim = linear_range_limit(u_dc);
         Ok(Self {
             params: *params,

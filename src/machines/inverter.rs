@@ -71,32 +71,29 @@ pub struct InverterParams {
 impl InverterParams {
     /// Checks ranges; `t_d` against the switching period is checked by the drive.
     pub fn validate(&self) -> Result<(), PmsmError> {
-        if !(self.u_dc.is_finite() && self.u_dc > 0.0) {
-            return Err(PmsmError::invalid(
-                "inverter.u_dc",
-                self.u_dc,
-                "DC-link voltage must be finite and > 0 V",
-            ));
-        }
-        if !(self.dead_time.is_finite() && self.dead_time >= 0.0) {
-            return Err(PmsmError::invalid(
-                "inverter.dead_time",
-                self.dead_time,
-                "dead time must be finite and >= 0 s (typ. 1e-6 .. 3e-6)",
-            ));
-        }
+        PmsmError::check(
+            self.u_dc.is_finite() && self.u_dc > 0.0,
+            "inverter.u_dc",
+            self.u_dc,
+            "DC-link voltage must be finite and > 0 V",
+        )?;
+        PmsmError::check(
+            self.dead_time.is_finite() && self.dead_time >= 0.0,
+            "inverter.dead_time",
+            self.dead_time,
+            "dead time must be finite and >= 0 s (typ. 1e-6 .. 3e-6)",
+        )?;
         if let Some(d) = self.device_drops {
             for (name, v) in [
                 ("inverter.device_drops.v_switch", d.v_switch),
                 ("inverter.device_drops.v_diode", d.v_diode),
             ] {
-                if !(v.is_finite() && v >= 0.0 && v < 0.1 * self.u_dc) {
-                    return Err(PmsmError::invalid(
-                        name,
-                        v,
-                        "device drop must be finite, >= 0 V and below 10 % of u_dc",
-                    ));
-                }
+                PmsmError::check(
+                    v.is_finite() && v >= 0.0 && v < 0.1 * self.u_dc,
+                    name,
+                    v,
+                    "device drop must be finite, >= 0 V and below 10 % of u_dc",
+                )?;
             }
         }
         Ok(())

@@ -143,13 +143,12 @@ impl PmsmDriveConfig {
         self.switching_schedule.validate()?;
         let f_max = match self.fixed_switching_frequency_hz {
             Some(f) => {
-                if !(f.is_finite() && f > 0.0 && f <= 1.0e6) {
-                    return Err(PmsmError::invalid(
-                        "fixed_switching_frequency_hz",
-                        f,
-                        "fixed switching frequency must be finite, > 0 and <= 1 MHz",
-                    ));
-                }
+                PmsmError::check(
+                    f.is_finite() && f > 0.0 && f <= 1.0e6,
+                    "fixed_switching_frequency_hz",
+                    f,
+                    "fixed switching frequency must be finite, > 0 and <= 1 MHz",
+                )?;
                 f
             }
             None => self.switching_schedule.max_frequency_hz(),
@@ -238,13 +237,12 @@ impl PmsmDrive {
     ) -> Result<Self, PmsmError> {
         params.validate()?;
         if let IntegratorKind::FixedStepReference { step } = integrator {
-            if !(step.is_finite() && step > 0.0 && step <= 1e-5) {
-                return Err(PmsmError::invalid(
-                    "integrator.step",
-                    step,
-                    "reference step must be finite, > 0 and <= 1e-5 s",
-                ));
-            }
+            PmsmError::check(
+                step.is_finite() && step > 0.0 && step <= 1e-5,
+                "integrator.step",
+                step,
+                "reference step must be finite, > 0 and <= 1e-5 s",
+            )?;
         }
         let mut inv_p = params.inverter;
         if params.no_dead_time {

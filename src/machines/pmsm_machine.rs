@@ -32,6 +32,20 @@ impl PmsmError {
     pub(crate) fn invalid(name: &'static str, value: f64, hint: &'static str) -> Self {
         PmsmError::InvalidParameter { name, value, hint }
     }
+
+    /// `Ok` when `ok` holds, else [`Self::invalid`].
+    pub(crate) fn check(
+        ok: bool,
+        name: &'static str,
+        value: f64,
+        hint: &'static str,
+    ) -> Result<(), Self> {
+        if ok {
+            Ok(())
+        } else {
+            Err(Self::invalid(name, value, hint))
+        }
+    }
 }
 
 /// PMSM parameters (SI units).
@@ -75,28 +89,25 @@ impl PmsmParams {
             ));
         }
         for (name, v) in [("motor.l_d", self.l_d), ("motor.l_q", self.l_q)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(PmsmError::invalid(
-                    name,
-                    v,
-                    "inductance must be finite and > 0 H",
-                ));
-            }
+            PmsmError::check(
+                v.is_finite() && v > 0.0,
+                name,
+                v,
+                "inductance must be finite and > 0 H",
+            )?;
         }
-        if !(self.r_s.is_finite() && self.r_s > 0.0) {
-            return Err(PmsmError::invalid(
-                "motor.r_s",
-                self.r_s,
-                "stator resistance must be finite and > 0 ohm",
-            ));
-        }
-        if !(self.psi_f.is_finite() && self.psi_f > 0.0) {
-            return Err(PmsmError::invalid(
-                "motor.psi_f",
-                self.psi_f,
-                "PM flux linkage must be finite and > 0 Wb (i_d = 0 control needs magnets)",
-            ));
-        }
+        PmsmError::check(
+            self.r_s.is_finite() && self.r_s > 0.0,
+            "motor.r_s",
+            self.r_s,
+            "stator resistance must be finite and > 0 ohm",
+        )?;
+        PmsmError::check(
+            self.psi_f.is_finite() && self.psi_f > 0.0,
+            "motor.psi_f",
+            self.psi_f,
+            "PM flux linkage must be finite and > 0 Wb (i_d = 0 control needs magnets)",
+        )?;
         if !self.theta_e_offset.is_finite() {
             return Err(PmsmError::invalid(
                 "motor.theta_e_offset",

@@ -166,13 +166,12 @@ impl SwitchingFrequencySchedule {
                     "switching frequency must be finite, > 0 and <= 1 MHz",
                 ));
             }
-            if !(s.from_rpm.is_finite() && s.from_rpm >= 0.0 && s.from_rpm > last) {
-                return Err(PmsmError::invalid(
-                    "switching_schedule.steps.from_rpm",
-                    s.from_rpm,
-                    "step speeds must be finite, >= 0 and strictly increasing",
-                ));
-            }
+            PmsmError::check(
+                s.from_rpm.is_finite() && s.from_rpm >= 0.0 && s.from_rpm > last,
+                "switching_schedule.steps.from_rpm",
+                s.from_rpm,
+                "step speeds must be finite, >= 0 and strictly increasing",
+            )?;
             last = s.from_rpm;
         }
         Ok(())

@@ -53,7 +53,7 @@
 //! independent), non-Gaussian amplitude statistics, and rail roughness below
 //! 1 m wavelength.
 
-use crate::rail::{RailError, require_positive};
+use crate::rail::{RailError, require_finite, require_positive};
 use num_complex::Complex64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -409,13 +409,7 @@ impl TrackIrregularity {
     pub fn tabulate(&self, s0_m: f64, length_m: f64, ds_m: f64) -> Result<TrackTable, RailError> {
         require_positive("length_m", length_m)?;
         require_positive("ds_m", ds_m)?;
-        if !s0_m.is_finite() {
-            return Err(RailError::InvalidParameter {
-                name: "s0_m",
-                value: s0_m,
-                requirement: "must be finite",
-            });
-        }
+        require_finite("s0_m", s0_m)?;
         let n = (length_m / ds_m).ceil() as usize + 1;
         if n > 50_000_000 {
             return Err(RailError::Inconsistent(format!(

@@ -50,6 +50,18 @@ fn weighting_of(name: &str) -> Option<Weighting> {
     }
 }
 
+/// The error for `name`, which is no channel: `{prefix} '{name}' is no sensor channel`.
+fn no_channel(model: &Model, channels: &[Channel], prefix: &str, name: &str) -> Error {
+    let all: Vec<String> = channels.iter().map(|c| c.name.clone()).collect();
+    Error::input(
+        &model.path,
+        format!(
+            "{prefix} '{name}' is no sensor channel{}",
+            crate::model::overrides::suggest(name, &all, "sensors")
+        ),
+    )
+}
+
 /// Channel indices named by `names` (a channel or every channel of a sensor).
 fn select(model: &Model, channels: &[Channel], names: &[String]) -> Result<Vec<usize>> {
     let mut v = Vec::new();
@@ -58,14 +70,7 @@ fn select(model: &Model, channels: &[Channel], names: &[String]) -> Result<Vec<u
             .filter(|&c| &channels[c].name == n || &channels[c].sensor == n)
             .collect();
         if hits.is_empty() {
-            let all: Vec<String> = channels.iter().map(|c| c.name.clone()).collect();
-            return Err(Error::input(
-                &model.path,
-                format!(
-                    "[run] channels: '{n}' is no sensor channel{}",
-                    crate::model::overrides::suggest(n, &all, "sensors")
-                ),
-            ));
+            return Err(no_channel(model, channels, "[run] channels:", n));
         }
         for h in hits {
             if !v.contains(&h) {
@@ -200,14 +205,7 @@ pub fn columns(f: &SweepFile, model: Arc<Model>) -> Result<Vec<Column>> {
         }
         for o in &r.outputs {
             if !ch.iter().any(|c| &c.name == o) {
-                let all: Vec<String> = ch.iter().map(|c| c.name.clone()).collect();
-                return Err(Error::input(
-                    &model.path,
-                    format!(
-                        "{what}: output '{o}' is no sensor channel{}",
-                        crate::model::overrides::suggest(o, &all, "sensors")
-                    ),
-                ));
+                return Err(no_channel(&model, ch, &format!("{what}: output"), o));
             }
             let p = format!("frf.{}.{o}", r.prefix());
             if r.peaks {
