@@ -794,28 +794,19 @@ mod tests {
         assert_eq!(ok, again);
     }
 
-    /// Event-driven vs fixed-step reference (step `h`) over the same inputs:
-    /// (phase-current RMS difference / RMS current, torque RMS difference / mean
-    /// torque, f_s sequence, engine counters).
-    fn compare_with_reference(
-        torque: f64,
-        n: usize,
-        dt: f64,
-        speed: impl Fn(usize) -> f64 + Copy,
-        h: f64,
-    ) -> (f64, f64, Vec<f64>, SwitchingStats) {
-        compare_cfg(&PmsmDriveConfig::six_by_six_iwm(), torque, n, dt, speed, h)
-    }
-
+    /// Event-driven vs fixed-step reference (step `h`) over the same inputs
+    /// (`None`: the 6×6 IWM drive): (phase-current RMS difference / RMS
+    /// current, torque RMS difference / mean torque, f_s sequence, engine
+    /// counters).
     fn compare_cfg(
-        cfg: &PmsmDriveConfig,
+        cfg: Option<&PmsmDriveConfig>,
         torque: f64,
         n: usize,
         dt: f64,
         speed: impl Fn(usize) -> f64 + Copy,
         h: f64,
     ) -> (f64, f64, Vec<f64>, SwitchingStats) {
-        let cfg = cfg.clone();
+        let cfg = cfg.cloned().unwrap_or_else(PmsmDriveConfig::six_by_six_iwm);
         let mut ev = PmsmDrive::new(&cfg).unwrap();
         let mut rf =
             PmsmDrive::with_integrator(&cfg, IntegratorKind::FixedStepReference { step: h })
@@ -849,7 +840,7 @@ mod tests {
         ];
         let mut openings = 0;
         for (name, torque, n, speed) in cases {
-            let (ei, et, fs, stats) = compare_with_reference(torque, n, dt, speed, 0.2e-6);
+            let (ei, et, fs, stats) = compare_cfg(None, torque, n, dt, speed, 0.2e-6);
             println!(
                 "{name}: current RMS diff / RMS = {:.4} %, torque RMS diff / mean = {:.4} %, {stats:?}",
                 100.0 * ei,
@@ -882,7 +873,7 @@ mod tests {
             ("salient", &salient, 200.0),
             ("device drops", &drops, 100.0),
         ] {
-            let (ei, et, _, stats) = compare_cfg(cfg, torque, 300, 20e-6, |_| 600.0, 0.2e-6);
+            let (ei, et, _, stats) = compare_cfg(Some(cfg), torque, 300, 20e-6, |_| 600.0, 0.2e-6);
             println!(
                 "{name}, 600 rpm, {torque} N m: current {:.4} %, torque {:.4} %, {stats:?}",
                 100.0 * ei,
@@ -901,8 +892,8 @@ mod tests {
         // At 15 N m (2.7 A) the 0.2 µs reference's own edge quantisation
         // (±0.1 µs per edge, ≈ 0.08 A RMS) is a visible fraction of the current;
         // refining the reference step must close the gap to the exact solution.
-        let (e_coarse, _, _, _) = compare_with_reference(15.0, 500, 20e-6, |_| 300.0, 0.2e-6);
-        let (e_fine, _, _, _) = compare_with_reference(15.0, 500, 20e-6, |_| 300.0, 0.05e-6);
+        let (e_coarse, _, _, _) = compare_cfg(None, 15.0, 500, 20e-6, |_| 300.0, 0.2e-6);
+        let (e_fine, _, _, _) = compare_cfg(None, 15.0, 500, 20e-6, |_| 300.0, 0.05e-6);
         println!(
             "300 rpm, 15 N m: 0.2 us reference {:.3} %, 0.05 us reference {:.3} %",
             100.0 * e_coarse,
