@@ -421,6 +421,13 @@ impl WheelRailContact {
 mod tests {
     use super::*;
 
+    /// The law and the Hertz penetration at normal load `n` [N].
+    fn loaded(sat: Saturation, n: f64) -> (WheelRailContact, f64) {
+        let c = law(sat);
+        let delta = c.hertz().penetration(n);
+        (c, delta)
+    }
+
     fn law(sat: Saturation) -> WheelRailContact {
         let mut s = ContactSpec::metro_default();
         s.saturation = sat;
@@ -440,9 +447,8 @@ mod tests {
 
     #[test]
     fn linear_regime_equals_kalker_by_hand() {
-        let c = law(Saturation::ShenHedrickElkins);
         let n_static = 42.9e3;
-        let delta = c.hertz().penetration(n_static);
+        let (c, delta) = loaded(Saturation::ShenHedrickElkins, n_static);
         let v = 16.0;
         let xi = 1e-5; // far below saturation
         let f = c.contact_forces(&kin(delta, v, xi * v, 0.0, 0.0));
@@ -475,8 +481,7 @@ mod tests {
     fn spin_coupling_signs() {
         // Pure spin φ < 0 (left wheel of a conical wheelset, φ = −sin δ / r):
         // lateral force F_y = −f23 φ > 0, i.e. towards the cone apex.
-        let c = law(Saturation::Linear);
-        let delta = c.hertz().penetration(40e3);
+        let (c, delta) = loaded(Saturation::Linear, 40e3);
         let v = 10.0;
         let f = c.contact_forces(&kin(delta, v, 0.0, 0.0, -0.05 * v));
         assert!(f.lateral_n > 0.0);
@@ -488,9 +493,8 @@ mod tests {
 
     #[test]
     fn saturation_reaches_mu_n_and_is_monotonic() {
-        let c = law(Saturation::ShenHedrickElkins);
         let n = 50e3;
-        let delta = c.hertz().penetration(n);
+        let (c, delta) = loaded(Saturation::ShenHedrickElkins, n);
         let v = 10.0;
         let mu_n = 0.35 * n;
         let mut prev = 0.0;

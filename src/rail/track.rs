@@ -486,6 +486,14 @@ mod tests {
     use super::*;
     use realfft::RealFftPlanner;
 
+    /// The metro default spectrum with `n` cosines per component.
+    fn with_components(n: usize) -> TrackSpec {
+        TrackSpec {
+            components: n,
+            ..TrackSpec::metro_default()
+        }
+    }
+
     /// Published formula, written out independently of `GermanSpectrum::psd`.
     fn psd_reference(comp: usize, w: f64) -> f64 {
         let (av, aa, ag) = (4.032e-7, 2.119e-7, 5.32e-8);
@@ -571,10 +579,7 @@ mod tests {
 
     #[test]
     fn deterministic_and_seed_dependent() {
-        let spec = TrackSpec {
-            components: 200,
-            ..TrackSpec::metro_default()
-        };
+        let spec = with_components(200);
         let a = TrackIrregularity::new(&spec, 7).unwrap();
         let b = TrackIrregularity::new(&spec, 7).unwrap();
         let c = TrackIrregularity::new(&spec, 8).unwrap();
@@ -588,10 +593,7 @@ mod tests {
 
     #[test]
     fn grid_table_and_derivatives_agree_with_exact_sum() {
-        let spec = TrackSpec {
-            components: 300,
-            ..TrackSpec::metro_default()
-        };
+        let spec = with_components(300);
         let irr = TrackIrregularity::new(&spec, 11).unwrap();
         // Fast grid against the naive reference.
         let (x, dx) = irr.components_on_grid(10.0, 0.1, 3000);
