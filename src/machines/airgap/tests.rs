@@ -47,6 +47,40 @@ fn currents(theta_e: f64, i_d: f64, i_q: f64, harms: &[Harm]) -> [f64; 3] {
     })
 }
 
+/// Random 5th, 7th and 3rd current harmonics (amplitudes up to 8, 5 and 2 A).
+fn random_harmonics(rng: &mut ChaCha8Rng) -> [Harm; 3] {
+    [
+        Harm {
+            h: 5.0,
+            amp: rng.random_range(0.0..8.0),
+            phase: rng.random_range(0.0..6.0),
+            seq: -1.0,
+        },
+        Harm {
+            h: 7.0,
+            amp: rng.random_range(0.0..5.0),
+            phase: rng.random_range(0.0..6.0),
+            seq: 1.0,
+        },
+        Harm {
+            h: 3.0,
+            amp: rng.random_range(0.0..2.0),
+            phase: 0.0,
+            seq: 0.0,
+        },
+    ]
+}
+
+/// Phase currents at `theta_e` with random i_d ∈ [−60, 0) A, i_q ∈ [−130, 130) A.
+fn random_currents(rng: &mut ChaCha8Rng, theta_e: f64, harms: &[Harm]) -> [f64; 3] {
+    currents(
+        theta_e,
+        rng.random_range(-60.0..0.0),
+        rng.random_range(-130.0..130.0),
+        harms,
+    )
+}
+
 /// Dead-time-like 5th (negative sequence) and 7th (positive sequence) harmonics.
 fn dead_time_harmonics() -> Vec<Harm> {
     vec![
@@ -252,32 +286,8 @@ fn closed_form_matches_quadrature() {
         let d0 = reference().air_gap_m;
         for _ in 0..4 {
             let th: f64 = rng.random_range(0.0..2.0 * PI);
-            let harms = [
-                Harm {
-                    h: 5.0,
-                    amp: rng.random_range(0.0..8.0),
-                    phase: rng.random_range(0.0..6.0),
-                    seq: -1.0,
-                },
-                Harm {
-                    h: 7.0,
-                    amp: rng.random_range(0.0..5.0),
-                    phase: rng.random_range(0.0..6.0),
-                    seq: 1.0,
-                },
-                Harm {
-                    h: 3.0,
-                    amp: rng.random_range(0.0..2.0),
-                    phase: 0.0,
-                    seq: 0.0,
-                },
-            ];
-            let i = currents(
-                16.0 * th,
-                rng.random_range(-60.0..0.0),
-                rng.random_range(-130.0..130.0),
-                &harms,
-            );
+            let harms = random_harmonics(&mut rng);
+            let i = random_currents(&mut rng, 16.0 * th, &harms);
             let e = rng.random_range(-0.9..0.9) * d0;
             let c = m.evaluate(i, th, e).unwrap();
             let q = m.evaluate_quadrature(i, th, e).unwrap();
@@ -707,35 +717,11 @@ fn fast_vs_naive(m: &AirgapModel, seed: u64, points: usize) -> f64 {
         } else {
             rng.random_range(-2.0 * PI..2.0 * PI)
         };
-        let harms = [
-            Harm {
-                h: 5.0,
-                amp: rng.random_range(0.0..8.0),
-                phase: rng.random_range(0.0..6.0),
-                seq: -1.0,
-            },
-            Harm {
-                h: 7.0,
-                amp: rng.random_range(0.0..5.0),
-                phase: rng.random_range(0.0..6.0),
-                seq: 1.0,
-            },
-            Harm {
-                h: 3.0,
-                amp: rng.random_range(0.0..2.0),
-                phase: 0.0,
-                seq: 0.0,
-            },
-        ];
+        let harms = random_harmonics(&mut rng);
         let i = if n % 5 == 4 {
             [0.0; 3]
         } else {
-            currents(
-                p * th,
-                rng.random_range(-60.0..0.0),
-                rng.random_range(-130.0..130.0),
-                &harms,
-            )
+            random_currents(&mut rng, p * th, &harms)
         };
         let e = match n % 6 {
             0 => 0.0,
