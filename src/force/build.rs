@@ -130,6 +130,14 @@ impl<'a> BuildCx<'a> {
         self.model.point_in_body(lf, p)
     }
 
+    /// A point given in a link's frame, fixed on the link's body.
+    pub(crate) fn body_point(&self, lf: LinkFrame, p: [f64; 3]) -> super::BodyPoint {
+        super::BodyPoint {
+            body: lf.body,
+            p_b: self.point(lf, p),
+        }
+    }
+
     /// A new road excitation slot (one per tyre, in element order).
     pub fn road_slot(&mut self) -> usize {
         self.n_slots += 1;
@@ -163,6 +171,14 @@ impl<'a> BuildCx<'a> {
     /// `v`, which must be finite and ≥ 0.
     pub fn nonneg(&self, key: &str, v: f64) -> Result<f64> {
         check(self.model, &self.what, key, v, Bound::NonNegative)
+    }
+
+    /// Checks every `(key, v)` as [`Self::nonneg`] does, in order.
+    pub(crate) fn nonneg_each<const N: usize>(&self, kv: [(&str, f64); N]) -> Result<()> {
+        for (key, v) in kv {
+            self.nonneg(key, v)?;
+        }
+        Ok(())
     }
 
     /// `v`, which must be finite and > 0.

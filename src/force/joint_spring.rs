@@ -108,8 +108,7 @@ impl ElementKind for JointSpring {
     const TYPE: &'static str = "joint_spring";
     type Desc = JointSpringDesc;
     fn build(d: &JointSpringDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
-        cx.nonneg("stiffness", d.stiffness)?;
-        cx.nonneg("damping", d.damping)?;
+        cx.nonneg_each([("stiffness", d.stiffness), ("damping", d.damping)])?;
         cx.finite("preload", d.preload)?;
         let j = cx.joint(&d.joint)?;
         let mj = &cx.model.joints[j];

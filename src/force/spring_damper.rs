@@ -92,18 +92,11 @@ impl ElementKind for SpringDamper {
     const TYPE: &'static str = "spring_damper";
     type Desc = SpringDamperDesc;
     fn build(d: &SpringDamperDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
-        cx.nonneg("stiffness", d.stiffness)?;
-        cx.nonneg("damping", d.damping)?;
+        cx.nonneg_each([("stiffness", d.stiffness), ("damping", d.damping)])?;
         let l1 = cx.link(&d.link1)?;
         let l2 = cx.link(&d.link2)?;
-        let a = BodyPoint {
-            body: l1.body,
-            p_b: cx.point(l1, d.point1),
-        };
-        let b = BodyPoint {
-            body: l2.body,
-            p_b: cx.point(l2, d.point2),
-        };
+        let a = cx.body_point(l1, d.point1);
+        let b = cx.body_point(l2, d.point2);
         let len0 = (urdf_point(cx, b) - urdf_point(cx, a)).length();
         let l0 = match (d.free_length, d.preload) {
             (Some(l0), None) => cx.nonneg("free_length", l0)?,

@@ -82,10 +82,7 @@ impl ElementKind for RunningResistance {
         Ok(Box::new(RunningResistance {
             name: cx.name().to_string(),
             group: cx.group(),
-            at: BodyPoint {
-                body: lf.body,
-                p_b: cx.point(lf, d.point),
-            },
+            at: cx.body_point(lf, d.point),
             spec,
             rig_speed: rig_speed(r),
         }))

@@ -94,10 +94,7 @@ impl ElementKind for AirResistance {
         Ok(Box::new(AirResistance {
             name: cx.name().to_string(),
             group: cx.group(),
-            at: BodyPoint {
-                body: lf.body,
-                p_b: cx.point(lf, d.point),
-            },
+            at: cx.body_point(lf, d.point),
             load: d.road_load(cx.model, cx.what())?,
         }))
     }

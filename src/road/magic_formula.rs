@@ -299,10 +299,7 @@ impl ElementKind for MagicFormulaTyre {
         Ok(Box::new(MagicFormulaTyre {
             name: cx.name().to_string(),
             group: cx.group(),
-            wheel: BodyPoint {
-                body: lw.body,
-                p_b: cx.point(lw, d.centre),
-            },
+            wheel: cx.body_point(lw, d.centre),
             axle_b: lw.x_body_link.rotation * a,
             unloaded_radius: r0,
             rolling_radius: r_e,

@@ -85,8 +85,7 @@ impl ElementKind for PointTyre {
     const TYPE: &'static str = "point_tyre";
     type Desc = PointTyreDesc;
     fn build(d: &PointTyreDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
-        cx.nonneg("stiffness", d.stiffness)?;
-        cx.nonneg("damping", d.damping)?;
+        cx.nonneg_each([("stiffness", d.stiffness), ("damping", d.damping)])?;
         if !(d.radius > 0.0 && d.radius.is_finite()) {
             return Err(cx.err("radius must be > 0"));
         }
@@ -95,10 +94,7 @@ impl ElementKind for PointTyre {
         Ok(Box::new(PointTyre {
             name: cx.name().to_string(),
             group: cx.group(),
-            wheel: BodyPoint {
-                body: lw.body,
-                p_b: cx.point(lw, d.centre),
-            },
+            wheel: cx.body_point(lw, d.centre),
             radius: d.radius,
             k: d.stiffness,
             c: d.damping,

@@ -255,16 +255,14 @@ impl ElementKind for ThreeAxisTyre {
         if let Some(mu) = d.friction {
             cx.nonneg("friction", mu)?;
         }
-        for (key, v) in [
+        cx.nonneg_each([
             ("radial_stiffness", d.radial_stiffness),
             ("lateral_stiffness", d.lateral_stiffness),
             ("circumferential_stiffness", d.circumferential_stiffness),
             ("radial_damping", d.radial_damping),
             ("lateral_damping", d.lateral_damping),
             ("circumferential_damping", d.circumferential_damping),
-        ] {
-            cx.nonneg(key, v)?;
-        }
+        ])?;
         if !(d.radius > 0.0 && d.radius.is_finite()) {
             return Err(cx.err("radius must be > 0"));
         }
