@@ -112,7 +112,7 @@ fn v3(a: [f64; 3]) -> DVec3 {
 }
 
 impl ForceElement for GearMeshElement {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [pinion, gear, housing]);
     fn advance(&mut self, s: &StateView, dt: f64) {
         let f = self.law.quasi_static_force(&self.mesh_state(s));
         if !f.is_finite() {
@@ -170,9 +170,6 @@ impl ForceElement for GearMeshElement {
             fm,
             self.transmitted_load(s),
         ]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.pinion, self.gear, self.housing]
     }
 }
 /// `type = "gear_mesh"`: pinion–gear mesh of `[railway.gear_mesh]`.

@@ -49,7 +49,7 @@ impl Bushing {
 }
 
 impl ForceElement for Bushing {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [body1, body2]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (d, dd, th, w, f1, f2) = self.deflection(s);
         let f_local = self.f0 - (self.k * d + self.c * dd);
@@ -74,9 +74,6 @@ impl ForceElement for Bushing {
         let f = self.f0 - (self.k * d + self.c * dd);
         let t = -(self.kr * th + self.cr * w);
         out.extend([f.x, f.y, f.z, t.x, t.y, t.z, d.x, d.y, d.z]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.body1, self.body2]
     }
 }
 

@@ -65,7 +65,7 @@ pub fn apply_joint_force(
 }
 
 impl ForceElement for JointSpring {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [parent, child]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let q = self.generalized_force(s);
         apply_joint_force(s, out, self.joint, self.kind, self.parent, self.child, q);
@@ -86,9 +86,6 @@ impl ForceElement for JointSpring {
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         out.extend([self.generalized_force(s), s.joints[self.joint].q[0]]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.parent, self.child]
     }
 }
 

@@ -185,7 +185,8 @@ pub trait ForceElement: Send + Sync {
 }
 
 /// The `name`, `type_name` (the kind's [`build::ElementKind::TYPE`]) and
-/// `group` methods of an element with `name` and `group` fields.
+/// `group` methods of an element with `name` and `group` fields; with
+/// `bodies: [a, b.body, …]` also `bodies` from those fields.
 macro_rules! element_identity {
     () => {
         fn name(&self) -> &str {
@@ -196,6 +197,12 @@ macro_rules! element_identity {
         }
         fn group(&self) -> Option<&str> {
             self.group.as_deref()
+        }
+    };
+    (bodies: [$($($field:ident).+),+]) => {
+        $crate::force::element_identity!();
+        fn bodies(&self) -> Vec<usize> {
+            vec![$(self.$($field).+),+]
         }
     };
 }

@@ -42,7 +42,7 @@ impl SpringDamper {
 }
 
 impl ForceElement for SpringDamper {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [a.body, b.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (l, ld, u) = self.kinematics(s);
         let t = self.k * (l - self.l0) + self.c * ld;
@@ -61,9 +61,6 @@ impl ForceElement for SpringDamper {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (l, ld, _) = self.kinematics(s);
         out.extend([self.k * (l - self.l0) + self.c * ld, l, l - self.l0]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.a.body, self.b.body]
     }
 }
 

@@ -124,7 +124,7 @@ impl Bearing {
 }
 
 impl ForceElement for Bearing {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [stator, rotor]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let b = self.state(s);
         out.add_at_point(s, self.rotor, b.point, b.force);
@@ -169,9 +169,6 @@ impl ForceElement for Bearing {
             let b = self.state(s);
             self.ez0 = Some((b.rot_wl.inverse() * (-b.d)).z);
         }
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.stator, self.rotor]
     }
 }
 

@@ -59,7 +59,7 @@ impl HubMotor {
 }
 
 impl ForceElement for HubMotor {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [stator, rotor]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         if let Some(u) = &self.umf {
             if let Some((f_s, f_r, p)) = u.forces(s, self.stator, self.rotor) {
@@ -151,9 +151,6 @@ impl ForceElement for HubMotor {
     }
     fn failure(&self) -> Option<String> {
         self.umf.as_ref().and_then(|u| u.failure.clone())
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.stator, self.rotor]
     }
 }
 

@@ -40,7 +40,7 @@ impl RunningResistance {
 }
 
 impl ForceElement for RunningResistance {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [at.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, f) = self.force(s);
         let p = self.at.world(s);
@@ -52,9 +52,6 @@ impl ForceElement for RunningResistance {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (v, f) = self.force(s);
         out.extend([f, v]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.at.body]
     }
 }
 /// `type = "running_resistance"`: `[railway.resistance]` on the car body.

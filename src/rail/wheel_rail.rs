@@ -365,7 +365,7 @@ impl WheelRail {
 }
 
 impl ForceElement for WheelRail {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [body]);
     fn advance(&mut self, _s: &StateView, _dt: f64) {
         self.running = true;
     }
@@ -418,9 +418,6 @@ impl ForceElement for WheelRail {
             e.kappa_x,
             e.kappa_y,
         ]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.body]
     }
 }
 

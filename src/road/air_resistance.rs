@@ -31,7 +31,7 @@ impl AirResistance {
 }
 
 impl ForceElement for AirResistance {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [at.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, r) = self.resistance(s);
         if r != 0.0 {
@@ -45,9 +45,6 @@ impl ForceElement for AirResistance {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (v, r) = self.resistance(s);
         out.extend([r, v * 3.6]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.at.body]
     }
 }
 

@@ -166,7 +166,7 @@ impl MagicFormulaTyre {
 }
 
 impl ForceElement for MagicFormulaTyre {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [wheel.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let c = self.contact(s);
         if !(c.fz > 0.0) {
@@ -219,9 +219,6 @@ impl ForceElement for MagicFormulaTyre {
         // Non-finite inputs leave the state unchanged; the world reports the
         // non-finite body state itself.
         let _ = self.slip.advance(dt, c.vx, c.vsx, c.fz);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.wheel.body]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)

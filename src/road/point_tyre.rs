@@ -40,7 +40,7 @@ impl PointTyre {
 }
 
 impl ForceElement for PointTyre {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [wheel.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, _, fz) = self.contact(s);
         let c = self.wheel.world(s);
@@ -56,9 +56,6 @@ impl ForceElement for PointTyre {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (d, _, fz) = self.contact(s);
         out.extend([fz, d, s.excitation[self.slot].z]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.wheel.body]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)

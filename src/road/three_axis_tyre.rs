@@ -167,7 +167,7 @@ impl ThreeAxisTyre {
 }
 
 impl ForceElement for ThreeAxisTyre {
-    crate::force::element_identity!();
+    crate::force::element_identity!(bodies: [rim]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let c = self.contact(s);
         if c.in_contact {
@@ -207,9 +207,6 @@ impl ForceElement for ThreeAxisTyre {
         let mut x = (self.material_b, self.anchor);
         restore(&mut x, s);
         (self.material_b, self.anchor) = x;
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.rim]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
