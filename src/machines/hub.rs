@@ -116,9 +116,6 @@ impl IdealLag {
 }
 
 impl HubDrive for IdealLag {
-    fn snapshot(&self) -> Box<dyn HubDrive> {
-        Box::new(self.clone())
-    }
     fn type_name(&self) -> &'static str {
         "ideal_lag"
     }

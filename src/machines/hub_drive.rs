@@ -16,7 +16,7 @@ pub enum HubDriveError {
 }
 
 /// The drive of one hub motor (see the module doc).
-pub trait HubDrive: Send + Sync {
+pub trait HubDrive: Send + Sync + HubDriveSnapshot {
     /// Drive type name (as in the description).
     fn type_name(&self) -> &'static str;
     /// Advances the drive over one mechanical step.
@@ -35,7 +35,17 @@ pub trait HubDrive: Send + Sync {
     fn phase_currents(&self) -> Option<[f64; 3]> {
         None
     }
+}
+
+/// Copies of a drive, given for every cloneable [`HubDrive`].
+pub trait HubDriveSnapshot {
     /// A copy of the drive with its whole internal state (currents, PWM
     /// events, controller integrators), for saved world states.
     fn snapshot(&self) -> Box<dyn HubDrive>;
+}
+
+impl<T: HubDrive + Clone + 'static> HubDriveSnapshot for T {
+    fn snapshot(&self) -> Box<dyn HubDrive> {
+        Box::new(self.clone())
+    }
 }

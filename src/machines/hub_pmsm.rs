@@ -161,9 +161,6 @@ impl PmsmHub {
 }
 
 impl HubDrive for PmsmHub {
-    fn snapshot(&self) -> Box<dyn HubDrive> {
-        Box::new(self.clone())
-    }
     fn type_name(&self) -> &'static str {
         "pmsm"
     }

@@ -349,12 +349,10 @@ mod tests {
 
     #[test]
     fn white_noise_psd_band_average_is_flat() {
-        use crate::signal::psd::{WelchConfig, welch_psd};
-        use crate::signal::test_util::white_noise;
+        use crate::signal::test_util::white_noise_psd;
         let fs = 1000.0;
         let sigma = 0.5;
-        let x = white_noise(1 << 16, sigma, 77);
-        let p = welch_psd(&x, fs, &WelchConfig::hann(1024)).unwrap();
+        let p = white_noise_psd(1 << 16, sigma, 77, fs, 1024);
         let bands = BandSpec::octave(BandBase::Ten)
             .bands_between(8.0, 250.0)
             .unwrap();

@@ -160,6 +160,18 @@ pub(crate) mod test_util {
             .collect()
     }
 
+    /// Welch PSD (Hann, `nperseg`) of [`white_noise`] sampled at `fs`.
+    pub fn white_noise_psd(
+        n: usize,
+        sigma: f64,
+        seed: u64,
+        fs: f64,
+        nperseg: usize,
+    ) -> super::psd::Psd {
+        let x = white_noise(n, sigma, seed);
+        super::psd::welch_psd(&x, fs, &super::psd::WelchConfig::hann(nperseg)).unwrap()
+    }
+
     /// `a sin(2π f t + phase)` sampled at `fs`.
     pub fn sine(n: usize, fs: f64, f: f64, a: f64, phase: f64) -> Vec<f64> {
         (0..n)

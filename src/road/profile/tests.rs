@@ -43,6 +43,11 @@ fn no_dir() -> &'static Path {
     Path::new(".")
 }
 
+/// An ISO 8608 road of `class` (see [`iso`]) under `wheels`.
+fn iso_road(class: RoadClass, seed: u64, lr: LeftRight, wheels: &[WheelSite]) -> Road {
+    Road::new(&iso(class, seed, lr), wheels, no_dir()).unwrap()
+}
+
 /// Records the heights of the given wheels over `steps` steps at constant speed.
 fn record(road: &mut Road, wheels: &[usize], steps: usize, dt: f64, u: f64) -> Vec<Vec<f64>> {
     let mut out = vec![Vec::with_capacity(steps); wheels.len()];
@@ -89,12 +94,12 @@ fn welch_is_calibrated_on_white_noise() {
 #[test]
 fn iso_road_psd_matches_filtered_spectrum_in_octave_bands() {
     // Class B, 80 km at 20 m/s, dt = 1 ms (Δs = 0.02 m = 2 grid cells).
-    let mut road = Road::new(
-        &iso(RoadClass::B, 42, LeftRight::Identical),
+    let mut road = iso_road(
+        RoadClass::B,
+        42,
+        LeftRight::Identical,
         &four_wheels(2.305, 1.398),
-        no_dir(),
-    )
-    .unwrap();
+    );
     let (u, dt) = (20.0, 1e-3);
     let x = record(&mut road, &[0], 4_000_000, dt, u).remove(0);
     assert_bands_within("iso8608 B front-left", &x, u * dt, 64e-6, 0.011, 1.0);
@@ -172,12 +177,12 @@ fn paper_model_wheels_have_the_filtered_spectrum() {
 #[test]
 fn rear_wheel_reproduces_front_profile_delayed_at_constant_speed() {
     // l = 2.5 m, u = 10 m/s, dt = 1 ms: delay l/u = 0.25 s = 250 steps.
-    let mut road = Road::new(
-        &iso(RoadClass::C, 3, LeftRight::Independent),
+    let mut road = iso_road(
+        RoadClass::C,
+        3,
+        LeftRight::Independent,
         &four_wheels(2.5, 1.5),
-        no_dir(),
-    )
-    .unwrap();
+    );
     let rec = record(&mut road, &[0, 1, 2, 3], 5000, 1e-3, 10.0);
     let mut max_err: f64 = 0.0;
     for k in 250..5000 {
@@ -247,12 +252,7 @@ fn six_wheel_profile_is_a_function_of_distance_for_any_speed_history() {
 fn same_seed_gives_identical_bits_and_other_seeds_differ() {
     let wheels = four_wheels(2.305, 1.398);
     let run = |seed: u64| {
-        let mut road = Road::new(
-            &iso(RoadClass::C, seed, LeftRight::Correlation(0.3)),
-            &wheels,
-            no_dir(),
-        )
-        .unwrap();
+        let mut road = iso_road(RoadClass::C, seed, LeftRight::Correlation(0.3), &wheels);
         let mut out = Vec::new();
         for k in 0..20_000 {
             road.advance(1e-3, 5.0 + 1e-3 * k as f64).unwrap();
@@ -371,12 +371,7 @@ fn height_rate_is_profile_slope_times_speed() {
     // Within one grid cell the profile is linear, so over a step that stays
     // in one cell the finite difference of the height equals slope·u.
     let wheels = four_wheels(2.0, 1.4);
-    let mut road = Road::new(
-        &iso(RoadClass::E, 5, LeftRight::Independent),
-        &wheels,
-        no_dir(),
-    )
-    .unwrap();
+    let mut road = iso_road(RoadClass::E, 5, LeftRight::Independent, &wheels);
     let (u, dt, h) = (13.0, 1e-4, DEFAULT_SPACING_M); // Δs = 1.3 mm in 10 mm cells
     let mut checked = 0;
     for _ in 0..2000 {
@@ -403,12 +398,7 @@ fn height_rate_is_profile_slope_times_speed() {
 #[test]
 fn low_speed_memory_is_bounded_and_reverse_within_margin_is_consistent() {
     let wheels = four_wheels(3.0, 1.5);
-    let mut road = Road::new(
-        &iso(RoadClass::C, 1, LeftRight::Identical),
-        &wheels,
-        no_dir(),
-    )
-    .unwrap();
+    let mut road = iso_road(RoadClass::C, 1, LeftRight::Identical, &wheels);
     for _ in 0..200_000 {
         road.advance(1e-5, 0.01).unwrap();
     }
