@@ -77,22 +77,17 @@ pub fn run_size(model: &Model, allow_large: bool) -> Result<()> {
     if allow_large {
         return Ok(());
     }
+    let refuse = |msg: String| Err(Error::input(&model.path, msg));
     if steps > MAX_STEPS {
-        return Err(Error::input(
-            &model.path,
-            format!(
-                "[scenario] duration = {} s at dt = {} s is {steps:.3e} steps, more than {MAX_STEPS:.0e}: shorten the run, or give --allow-large if that is meant",
-                s.duration, s.dt
-            ),
+        return refuse(format!(
+            "[scenario] duration = {} s at dt = {} s is {steps:.3e} steps, more than {MAX_STEPS:.0e}: shorten the run, or give --allow-large if that is meant",
+            s.duration, s.dt
         ));
     }
     if samples > MAX_SAMPLES {
-        return Err(Error::input(
-            &model.path,
-            format!(
-                "[scenario] duration = {} s at output_rate_hz = {} is {samples:.3e} samples per channel, more than {MAX_SAMPLES:.0e}: lower the rate or the duration, or give --allow-large",
-                s.duration, s.output_rate_hz
-            ),
+        return refuse(format!(
+            "[scenario] duration = {} s at output_rate_hz = {} is {samples:.3e} samples per channel, more than {MAX_SAMPLES:.0e}: lower the rate or the duration, or give --allow-large",
+            s.duration, s.output_rate_hz
         ));
     }
     Ok(())
@@ -239,8 +234,9 @@ pub fn scenario_signal(m: &Model) -> Result<()> {
             f_end_hz,
         } => {
             finite("amplitude", amplitude)?;
-            freq("f_start_hz", f_start_hz)?;
-            freq("f_end_hz", f_end_hz)?;
+            for (key, f) in [("f_start_hz", f_start_hz), ("f_end_hz", f_end_hz)] {
+                freq(key, f)?;
+            }
         }
         SignalDesc::Random {
             rms,
