@@ -20,47 +20,54 @@
 //! measured from the URDF pose.
 
 use crate::error::{Error, Result};
-use crate::force::StateView;
+use crate::force::{BodyState, StateView};
 use crate::math::*;
 use crate::signal::decimate::Decimator;
 use crate::world::World;
 use serde::Deserialize;
 
+/// Where a vector sensor reads: the body, the link's rotation in it, the
+/// axes and the components recorded.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    body: usize,
+    rot_bl: DQuat,
+    axes: Axes,
+    comps: Components,
+}
+
+impl Frame {
+    /// Writes the recorded components of `v` (world axes), in the frame's
+    /// axes at body state `b`.
+    fn pick(&self, b: &BodyState, v: DVec3, out: &mut [f64]) {
+        pick(
+            to_axes(v, b.pose.rotation, self.rot_bl, self.axes),
+            self.comps,
+            out,
+        );
+    }
+}
+
 #[derive(Clone, Debug)]
 enum Kind {
     Pos {
-        body: usize,
+        at: Frame,
         p_b: DVec3,
-        rot_bl: DQuat,
-        axes: Axes,
-        comps: Components,
     },
     Vel {
-        body: usize,
+        at: Frame,
         p_b: DVec3,
-        rot_bl: DQuat,
-        axes: Axes,
-        comps: Components,
     },
     Acc {
-        body: usize,
+        at: Frame,
         p_b: DVec3,
-        rot_bl: DQuat,
-        axes: Axes,
-        comps: Components,
         prev: Option<DVec3>,
     },
     AngVel {
-        body: usize,
-        rot_bl: DQuat,
-        axes: Axes,
-        comps: Components,
+        at: Frame,
     },
     AngAcc {
-        body: usize,
-        rot_bl: DQuat,
-        axes: Axes,
-        comps: Components,
+        at: Frame,
         prev: Option<DVec3>,
     },
     Orient {
@@ -520,30 +527,17 @@ impl SensorSet {
                 }
             };
             match &sensor.kind {
-                Kind::Acc {
-                    body,
-                    p_b,
-                    rot_bl,
-                    axes,
-                    comps,
-                    ..
-                } => {
-                    let b = &s.bodies[*body];
-                    let (ac, al) = body_acc(*body);
+                Kind::Acc { at, p_b, .. } => {
+                    let b = &s.bodies[at.body];
+                    let (ac, al) = body_acc(at.body);
                     let r = b.pose.rotation * *p_b;
                     let a = ac + al.cross(r) + b.angvel.cross(b.angvel.cross(r));
-                    pick(to_axes(a, b.pose.rotation, *rot_bl, *axes), *comps, o);
+                    at.pick(b, a, o);
                 }
-                Kind::AngAcc {
-                    body,
-                    rot_bl,
-                    axes,
-                    comps,
-                    ..
-                } => {
-                    let b = &s.bodies[*body];
-                    let (_, al) = body_acc(*body);
-                    pick(to_axes(al, b.pose.rotation, *rot_bl, *axes), *comps, o);
+                Kind::AngAcc { at, .. } => {
+                    let b = &s.bodies[at.body];
+                    let (_, al) = body_acc(at.body);
+                    at.pick(b, al, o);
                 }
                 other => {
                     let mut kind = other.clone();
@@ -570,69 +564,31 @@ fn sample_one(
     scratch: &mut Vec<f64>,
 ) {
     match kind {
-        Kind::Pos {
-            body,
-            p_b,
-            rot_bl,
-            axes,
-            comps,
-        } => {
-            let b = &s.bodies[*body];
+        Kind::Pos { at, p_b } => {
+            let b = &s.bodies[at.body];
             let p = b.point(*p_b);
-            pick(to_axes(p, b.pose.rotation, *rot_bl, *axes), *comps, out);
+            at.pick(b, p, out);
         }
-        Kind::Vel {
-            body,
-            p_b,
-            rot_bl,
-            axes,
-            comps,
-        } => {
-            let b = &s.bodies[*body];
-            pick(
-                to_axes(b.point_velocity(*p_b), b.pose.rotation, *rot_bl, *axes),
-                *comps,
-                out,
-            );
+        Kind::Vel { at, p_b } => {
+            let b = &s.bodies[at.body];
+            at.pick(b, b.point_velocity(*p_b), out);
         }
-        Kind::Acc {
-            body,
-            p_b,
-            rot_bl,
-            axes,
-            comps,
-            prev,
-        } => {
-            let b = &s.bodies[*body];
+        Kind::Acc { at, p_b, prev } => {
+            let b = &s.bodies[at.body];
             let v = b.point_velocity(*p_b);
             let a = prev.map(|pv| (v - pv) / dt).unwrap_or(DVec3::ZERO);
             *prev = Some(v);
-            pick(to_axes(a, b.pose.rotation, *rot_bl, *axes), *comps, out);
+            at.pick(b, a, out);
         }
-        Kind::AngVel {
-            body,
-            rot_bl,
-            axes,
-            comps,
-        } => {
-            let b = &s.bodies[*body];
-            pick(
-                to_axes(b.angvel, b.pose.rotation, *rot_bl, *axes),
-                *comps,
-                out,
-            );
+        Kind::AngVel { at } => {
+            let b = &s.bodies[at.body];
+            at.pick(b, b.angvel, out);
         }
-        Kind::AngAcc {
-            body,
-            rot_bl,
-            axes,
-            comps,
-            prev,
-        } => {
-            let b = &s.bodies[*body];
+        Kind::AngAcc { at, prev } => {
+            let b = &s.bodies[at.body];
             let a = prev.map(|pv| (b.angvel - pv) / dt).unwrap_or(DVec3::ZERO);
             *prev = Some(b.angvel);
-            pick(to_axes(a, b.pose.rotation, *rot_bl, *axes), *comps, out);
+            at.pick(b, a, out);
         }
         Kind::Orient {
             body,
@@ -679,6 +635,16 @@ fn resolve_sensor(
 ) -> Result<(Kind, Vec<String>, Vec<&'static str>)> {
     let m = &w.model;
     let link = |l: &str| m.resolve_link(l, what);
+    let frame = |l: &str, axes: Axes, comps: Components| {
+        let lf = link(l)?;
+        let at = Frame {
+            body: lf.body,
+            rot_bl: lf.x_body_link.rotation,
+            axes,
+            comps,
+        };
+        Ok::<_, Error>((lf, at))
+    };
     let r: (Kind, Vec<String>, Vec<&'static str>) = match s {
         SensorDesc::PointPosition {
             link: l,
@@ -687,15 +653,9 @@ fn resolve_sensor(
             components,
             ..
         } => {
-            let lf = link(l)?;
-            let k = Kind::Pos {
-                body: lf.body,
-                p_b: m.point_in_body(lf, *point),
-                rot_bl: lf.x_body_link.rotation,
-                axes: *axes,
-                comps: *components,
-            };
-            (k, comp_strings(*components), vec!["m"])
+            let (lf, at) = frame(l, *axes, *components)?;
+            let p_b = m.point_in_body(lf, *point);
+            (Kind::Pos { at, p_b }, comp_strings(*components), vec!["m"])
         }
         SensorDesc::PointVelocity {
             link: l,
@@ -704,15 +664,13 @@ fn resolve_sensor(
             components,
             ..
         } => {
-            let lf = link(l)?;
-            let k = Kind::Vel {
-                body: lf.body,
-                p_b: m.point_in_body(lf, *point),
-                rot_bl: lf.x_body_link.rotation,
-                axes: *axes,
-                comps: *components,
-            };
-            (k, comp_strings(*components), vec!["m/s"])
+            let (lf, at) = frame(l, *axes, *components)?;
+            let p_b = m.point_in_body(lf, *point);
+            (
+                Kind::Vel { at, p_b },
+                comp_strings(*components),
+                vec!["m/s"],
+            )
         }
         SensorDesc::PointAcceleration {
             link: l,
@@ -721,13 +679,11 @@ fn resolve_sensor(
             components,
             ..
         } => {
-            let lf = link(l)?;
+            let (lf, at) = frame(l, *axes, *components)?;
+            let p_b = m.point_in_body(lf, *point);
             let k = Kind::Acc {
-                body: lf.body,
-                p_b: m.point_in_body(lf, *point),
-                rot_bl: lf.x_body_link.rotation,
-                axes: *axes,
-                comps: *components,
+                at,
+                p_b,
                 prev: None,
             };
             (k, comp_strings(*components), vec!["m/s²"])
@@ -738,14 +694,12 @@ fn resolve_sensor(
             components,
             ..
         } => {
-            let lf = link(l)?;
-            let k = Kind::AngVel {
-                body: lf.body,
-                rot_bl: lf.x_body_link.rotation,
-                axes: *axes,
-                comps: *components,
-            };
-            (k, comp_strings(*components), vec!["rad/s"])
+            let (_, at) = frame(l, *axes, *components)?;
+            (
+                Kind::AngVel { at },
+                comp_strings(*components),
+                vec!["rad/s"],
+            )
         }
         SensorDesc::AngularAcceleration {
             link: l,
@@ -753,14 +707,8 @@ fn resolve_sensor(
             components,
             ..
         } => {
-            let lf = link(l)?;
-            let k = Kind::AngAcc {
-                body: lf.body,
-                rot_bl: lf.x_body_link.rotation,
-                axes: *axes,
-                comps: *components,
-                prev: None,
-            };
+            let (_, at) = frame(l, *axes, *components)?;
+            let k = Kind::AngAcc { at, prev: None };
             (k, comp_strings(*components), vec!["rad/s²"])
         }
         SensorDesc::Orientation {
