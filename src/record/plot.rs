@@ -699,6 +699,23 @@ struct Tick {
     major: bool,
 }
 
+impl Tick {
+    /// A major or labelled tick: a darker grid line and a longer tick mark.
+    fn strong(&self) -> bool {
+        self.major || self.label.is_some()
+    }
+}
+
+/// A 1 px unclipped line through `pts`.
+fn thin_line(pts: Vec<(f64, f64)>, colour: Rgb) -> Prim {
+    Prim::Line {
+        pts,
+        colour,
+        width: 1.0,
+        clip: None,
+    }
+}
+
 fn nice_step(range: f64, target: f64) -> f64 {
     let raw = range / target.max(1.0);
     let mag = 10f64.powf(raw.log10().floor());
@@ -875,46 +892,19 @@ fn draw_axes(
     if style.grid {
         for t in xt {
             let x = xs.map(t.v).round() + 0.5;
-            let c = if t.major || t.label.is_some() {
-                GRID
-            } else {
-                GRID_MINOR
-            };
-            prims.push(Prim::Line {
-                pts: vec![(x, area.y0), (x, area.y1)],
-                colour: c,
-                width: 1.0,
-                clip: None,
-            });
+            let c = if t.strong() { GRID } else { GRID_MINOR };
+            prims.push(thin_line(vec![(x, area.y0), (x, area.y1)], c));
         }
         for t in yt {
             let y = ys.map(t.v).round() + 0.5;
-            let c = if t.major || t.label.is_some() {
-                GRID
-            } else {
-                GRID_MINOR
-            };
-            prims.push(Prim::Line {
-                pts: vec![(area.x0, y), (area.x1, y)],
-                colour: c,
-                width: 1.0,
-                clip: None,
-            });
+            let c = if t.strong() { GRID } else { GRID_MINOR };
+            prims.push(thin_line(vec![(area.x0, y), (area.x1, y)], c));
         }
     }
     for t in xt {
         let x = xs.map(t.v).round() + 0.5;
-        let len = if t.major || t.label.is_some() {
-            6.0
-        } else {
-            3.0
-        };
-        prims.push(Prim::Line {
-            pts: vec![(x, area.y1), (x, area.y1 + len)],
-            colour: AXIS,
-            width: 1.0,
-            clip: None,
-        });
+        let len = if t.strong() { 6.0 } else { 3.0 };
+        prims.push(thin_line(vec![(x, area.y1), (x, area.y1 + len)], AXIS));
         if let (Some(l), true) = (&t.label, style.x_labels) {
             prims.push(Prim::Text {
                 x,
@@ -929,17 +919,8 @@ fn draw_axes(
     }
     for t in yt {
         let y = ys.map(t.v).round() + 0.5;
-        let len = if t.major || t.label.is_some() {
-            6.0
-        } else {
-            3.0
-        };
-        prims.push(Prim::Line {
-            pts: vec![(area.x0 - len, y), (area.x0, y)],
-            colour: AXIS,
-            width: 1.0,
-            clip: None,
-        });
+        let len = if t.strong() { 6.0 } else { 3.0 };
+        prims.push(thin_line(vec![(area.x0 - len, y), (area.x0, y)], AXIS));
         if let Some(l) = &t.label {
             prims.push(Prim::Text {
                 x: area.x0 - 9.0,
@@ -2044,12 +2025,7 @@ impl SpectrogramPlot {
         thin_labels(&mut ct, &cs, |_| ts, 6.0);
         for t in &ct {
             let y = cs.map(t.v).round() + 0.5;
-            prims.push(Prim::Line {
-                pts: vec![(cb.x1, y), (cb.x1 + 5.0, y)],
-                colour: AXIS,
-                width: 1.0,
-                clip: None,
-            });
+            prims.push(thin_line(vec![(cb.x1, y), (cb.x1 + 5.0, y)], AXIS));
             if let Some(l) = &t.label {
                 prims.push(Prim::Text {
                     x: cb.x1 + 10.0,
