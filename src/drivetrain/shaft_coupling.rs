@@ -67,15 +67,7 @@ impl ShaftCoupling {
 }
 
 impl ForceElement for ShaftCoupling {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!();
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, _, t, axis) = self.state(s);
         out.add_torque(self.shafts[0].child, -axis * t);
@@ -213,13 +205,7 @@ mod tests {
                 frame_w: frame,
             },
         ];
-        let s = StateView {
-            t: 0.0,
-            bodies: &bodies,
-            joints: &joints,
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, &bodies, &joints, &[], &[]);
         let (tw, rate, t, axis) = c.state(&s);
         assert!((tw - (0.01 - 0.004 - 1e-3)).abs() < 1e-12);
         assert!((rate - 2.0).abs() < 1e-12);

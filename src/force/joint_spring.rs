@@ -65,15 +65,7 @@ pub fn apply_joint_force(
 }
 
 impl ForceElement for JointSpring {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [parent, child]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let q = self.generalized_force(s);
         apply_joint_force(s, out, self.joint, self.kind, self.parent, self.child, q);
@@ -95,9 +87,6 @@ impl ForceElement for JointSpring {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         out.extend([self.generalized_force(s), s.joints[self.joint].q[0]]);
     }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.parent, self.child]
-    }
 }
 
 /// `type = "joint_spring"`: spring-damper on a 1-DOF joint coordinate q,
@@ -116,8 +105,7 @@ impl ElementKind for JointSpring {
     const TYPE: &'static str = "joint_spring";
     type Desc = JointSpringDesc;
     fn build(d: &JointSpringDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
-        cx.nonneg("stiffness", d.stiffness)?;
-        cx.nonneg("damping", d.damping)?;
+        cx.nonneg_each([("stiffness", d.stiffness), ("damping", d.damping)])?;
         cx.finite("preload", d.preload)?;
         let j = cx.joint(&d.joint)?;
         let mj = &cx.model.joints[j];

@@ -77,6 +77,25 @@ pub struct StateView<'a> {
     pub inputs: &'a [f64],
 }
 
+impl<'a> StateView<'a> {
+    /// A view of the given state parts.
+    pub(crate) fn new(
+        t: f64,
+        bodies: &'a [BodyState],
+        joints: &'a [JointState],
+        excitation: &'a [Excitation],
+        inputs: &'a [f64],
+    ) -> Self {
+        StateView {
+            t,
+            bodies,
+            joints,
+            excitation,
+            inputs,
+        }
+    }
+}
+
 /// Accumulated wrenches per body (world axes, about the centre of mass).
 #[derive(Clone, Debug)]
 pub struct Forces {
@@ -163,6 +182,36 @@ pub trait ForceElement: Send + Sync {
     fn failure(&self) -> Option<String> {
         None
     }
+}
+
+/// The `name`, `type_name` (the kind's [`build::ElementKind::TYPE`]) and
+/// `group` methods of an element with `name` and `group` fields; with
+/// `bodies: [a, b.body, …]` also `bodies` from those fields.
+macro_rules! element_identity {
+    () => {
+        fn name(&self) -> &str {
+            &self.name
+        }
+        fn type_name(&self) -> &'static str {
+            <Self as $crate::force::build::ElementKind>::TYPE
+        }
+        fn group(&self) -> Option<&str> {
+            self.group.as_deref()
+        }
+    };
+    (bodies: [$($($field:ident).+),+]) => {
+        $crate::force::element_identity!();
+        fn bodies(&self) -> Vec<usize> {
+            vec![$(self.$($field).+),+]
+        }
+    };
+}
+pub(crate) use element_identity;
+
+/// Output channel names, given separated by spaces, as owned strings (for
+/// [`ForceElement::outputs`]).
+pub(crate) fn output_names(names: &str) -> Vec<String> {
+    names.split_whitespace().map(str::to_string).collect()
 }
 
 /// A controller: once per step, before the elements advance, it reads the

@@ -124,15 +124,7 @@ impl Bearing {
 }
 
 impl ForceElement for Bearing {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [stator, rotor]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let b = self.state(s);
         out.add_at_point(s, self.rotor, b.point, b.force);
@@ -147,12 +139,7 @@ impl ForceElement for Bearing {
             + self.kt * b.tilt.length_squared())
     }
     fn outputs(&self) -> Vec<String> {
-        [
-            "ex", "ey", "ez", "e_radial", "tilt", "fx", "fy", "fz", "ez_dyn",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        crate::force::output_names("ex ey ez e_radial tilt fx fy fz ez_dyn")
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let b = self.state(s);
@@ -182,9 +169,6 @@ impl ForceElement for Bearing {
             let b = self.state(s);
             self.ez0 = Some((b.rot_wl.inverse() * (-b.d)).z);
         }
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.stator, self.rotor]
     }
 }
 
@@ -292,13 +276,7 @@ mod tests {
     }
 
     fn eval(b: &Bearing, st: &[BodyState]) -> Forces {
-        let s = StateView {
-            t: 0.0,
-            bodies: st,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, st, &[], &[], &[]);
         let mut f = Forces::new(3);
         b.add_forces(&s, &mut f);
         f
@@ -349,13 +327,7 @@ mod tests {
             angvel: DVec3::ZERO,
         };
         let st = states(r);
-        let s = StateView {
-            t: 0.0,
-            bodies: &st,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, &st, &[], &[], &[]);
         b.advance(&s, 1e-3);
         let mut out = Vec::new();
         b.eval_outputs(&s, &mut out);

@@ -59,15 +59,7 @@ impl HubMotor {
 }
 
 impl ForceElement for HubMotor {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [stator, rotor]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         if let Some(u) = &self.umf {
             if let Some((f_s, f_r, p)) = u.forces(s, self.stator, self.rotor) {
@@ -84,17 +76,7 @@ impl ForceElement for HubMotor {
         out.add_torque(self.stator, -a * t);
     }
     fn outputs(&self) -> Vec<String> {
-        let mut v: Vec<String> = [
-            "torque",
-            "demand",
-            "omega_m",
-            "speed_rpm",
-            "theta_m",
-            "power",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        let mut v = crate::force::output_names("torque demand omega_m speed_rpm theta_m power");
         v.extend(self.drive.outputs());
         // A drive with phase currents always lists the UMF channels (zero
         // with the UMF off), so a recording keeps its layout across ablations.
@@ -169,9 +151,6 @@ impl ForceElement for HubMotor {
     }
     fn failure(&self) -> Option<String> {
         self.umf.as_ref().and_then(|u| u.failure.clone())
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.stator, self.rotor]
     }
 }
 
@@ -347,13 +326,7 @@ mod tests {
             },
         ];
         let inputs = [120.0];
-        let s = StateView {
-            t: 0.0,
-            bodies: &st,
-            joints: &[],
-            excitation: &[],
-            inputs: &inputs,
-        };
+        let s = StateView::new(0.0, &st, &[], &[], &inputs);
         let mut f = Forces::new(3);
         m.add_forces(&s, &mut f);
         assert!((f.tau[2] - DVec3::new(0.0, 120.0, 0.0)).length() < 1e-12);

@@ -161,9 +161,6 @@ impl PmsmHub {
 }
 
 impl HubDrive for PmsmHub {
-    fn snapshot(&self) -> Box<dyn HubDrive> {
-        Box::new(self.clone())
-    }
     fn type_name(&self) -> &'static str {
         "pmsm"
     }
@@ -180,20 +177,7 @@ impl HubDrive for PmsmHub {
         self.last.map(|s| s.torque_mean).unwrap_or(0.0)
     }
     fn outputs(&self) -> Vec<String> {
-        [
-            "i_a",
-            "i_b",
-            "i_c",
-            "i_d",
-            "i_q",
-            "i_q_ref",
-            "f_s",
-            "f_c",
-            "torque_end",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        crate::force::output_names("i_a i_b i_c i_d i_q i_q_ref f_s f_c torque_end")
     }
     fn eval_outputs(&self, out: &mut Vec<f64>) {
         let f_c = self.pole_pairs * self.omega_m / std::f64::consts::TAU;

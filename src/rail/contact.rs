@@ -421,6 +421,13 @@ impl WheelRailContact {
 mod tests {
     use super::*;
 
+    /// The law and the Hertz penetration at normal load `n` [N].
+    fn loaded(sat: Saturation, n: f64) -> (WheelRailContact, f64) {
+        let c = law(sat);
+        let delta = c.hertz().penetration(n);
+        (c, delta)
+    }
+
     fn law(sat: Saturation) -> WheelRailContact {
         let mut s = ContactSpec::metro_default();
         s.saturation = sat;
@@ -440,9 +447,8 @@ mod tests {
 
     #[test]
     fn linear_regime_equals_kalker_by_hand() {
-        let c = law(Saturation::ShenHedrickElkins);
         let n_static = 42.9e3;
-        let delta = c.hertz().penetration(n_static);
+        let (c, delta) = loaded(Saturation::ShenHedrickElkins, n_static);
         let v = 16.0;
         let xi = 1e-5; // far below saturation
         let f = c.contact_forces(&kin(delta, v, xi * v, 0.0, 0.0));
@@ -475,8 +481,7 @@ mod tests {
     fn spin_coupling_signs() {
         // Pure spin φ < 0 (left wheel of a conical wheelset, φ = −sin δ / r):
         // lateral force F_y = −f23 φ > 0, i.e. towards the cone apex.
-        let c = law(Saturation::Linear);
-        let delta = c.hertz().penetration(40e3);
+        let (c, delta) = loaded(Saturation::Linear, 40e3);
         let v = 10.0;
         let f = c.contact_forces(&kin(delta, v, 0.0, 0.0, -0.05 * v));
         assert!(f.lateral_n > 0.0);
@@ -488,9 +493,8 @@ mod tests {
 
     #[test]
     fn saturation_reaches_mu_n_and_is_monotonic() {
-        let c = law(Saturation::ShenHedrickElkins);
         let n = 50e3;
-        let delta = c.hertz().penetration(n);
+        let (c, delta) = loaded(Saturation::ShenHedrickElkins, n);
         let v = 10.0;
         let mu_n = 0.35 * n;
         let mut prev = 0.0;
@@ -546,32 +550,26 @@ mod tests {
         let r = 0.423;
         let v = 15.0;
         let dl = 0.05;
+        let rolling = |f: &ContactFrame| {
+            ContactKinematics::from_rigid_motion(
+                f,
+                1e-4,
+                0.0,
+                [v, 0.0, 0.0],
+                [0.0, v / r, 0.0],
+                [0.0, 0.0, -r],
+                [0.0; 3],
+                [0.0; 3],
+            )
+        };
         let fr = ContactFrame::wheelset_wheel(0.0, dl, true);
-        let k = ContactKinematics::from_rigid_motion(
-            &fr,
-            1e-4,
-            0.0,
-            [v, 0.0, 0.0],
-            [0.0, v / r, 0.0],
-            [0.0, 0.0, -r],
-            [0.0; 3],
-            [0.0; 3],
-        );
+        let k = rolling(&fr);
         assert!(k.slip_x_m_s.abs() < 1e-9 && k.slip_y_m_s.abs() < 1e-12);
         assert!((k.rolling_speed_m_s - v).abs() < 1e-9);
         assert!((k.spin_rad_s / v + dl.sin() / r).abs() < 1e-12);
         // Right wheel: opposite sign.
         let frr = ContactFrame::wheelset_wheel(0.0, dl, false);
-        let kr = ContactKinematics::from_rigid_motion(
-            &frr,
-            1e-4,
-            0.0,
-            [v, 0.0, 0.0],
-            [0.0, v / r, 0.0],
-            [0.0, 0.0, -r],
-            [0.0; 3],
-            [0.0; 3],
-        );
+        let kr = rolling(&frr);
         assert!((kr.spin_rad_s / v - dl.sin() / r).abs() < 1e-12);
         // Yawed wheelset running straight: lateral slip −V sin ψ along t_y.
         let psi = 2e-3;
@@ -614,12 +612,7 @@ mod tests {
     fn bad_spec_is_rejected() {
         let mut s = ContactSpec::metro_default();
         s.friction_coefficient = -0.1;
-        assert!(
-            WheelRailContact::new(&s)
-                .unwrap_err()
-                .to_string()
-                .contains("friction_coefficient")
-        );
+        crate::error::assert_err_contains(WheelRailContact::new(&s), "friction_coefficient");
         let mut s = ContactSpec::metro_default();
         s.creep_regularisation_speed_m_s = 0.0;
         assert!(WheelRailContact::new(&s).is_err());

@@ -40,15 +40,7 @@ impl RunningResistance {
 }
 
 impl ForceElement for RunningResistance {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [at.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, f) = self.force(s);
         let p = self.at.world(s);
@@ -60,9 +52,6 @@ impl ForceElement for RunningResistance {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (v, f) = self.force(s);
         out.extend([f, v]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.at.body]
     }
 }
 /// `type = "running_resistance"`: `[railway.resistance]` on the car body.
@@ -90,10 +79,7 @@ impl ElementKind for RunningResistance {
         Ok(Box::new(RunningResistance {
             name: cx.name().to_string(),
             group: cx.group(),
-            at: BodyPoint {
-                body: lf.body,
-                p_b: cx.point(lf, d.point),
-            },
+            at: cx.body_point(lf, d.point),
             spec,
             rig_speed: rig_speed(r),
         }))

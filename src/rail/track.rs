@@ -53,7 +53,7 @@
 //! independent), non-Gaussian amplitude statistics, and rail roughness below
 //! 1 m wavelength.
 
-use crate::rail::{RailError, require_positive};
+use crate::rail::{RailError, require_finite, require_positive};
 use num_complex::Complex64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -409,13 +409,7 @@ impl TrackIrregularity {
     pub fn tabulate(&self, s0_m: f64, length_m: f64, ds_m: f64) -> Result<TrackTable, RailError> {
         require_positive("length_m", length_m)?;
         require_positive("ds_m", ds_m)?;
-        if !s0_m.is_finite() {
-            return Err(RailError::InvalidParameter {
-                name: "s0_m",
-                value: s0_m,
-                requirement: "must be finite",
-            });
-        }
+        require_finite("s0_m", s0_m)?;
         let n = (length_m / ds_m).ceil() as usize + 1;
         if n > 50_000_000 {
             return Err(RailError::Inconsistent(format!(
@@ -491,6 +485,14 @@ impl TrackTable {
 mod tests {
     use super::*;
     use realfft::RealFftPlanner;
+
+    /// The metro default spectrum with `n` cosines per component.
+    fn with_components(n: usize) -> TrackSpec {
+        TrackSpec {
+            components: n,
+            ..TrackSpec::metro_default()
+        }
+    }
 
     /// Published formula, written out independently of `GermanSpectrum::psd`.
     fn psd_reference(comp: usize, w: f64) -> f64 {
@@ -577,10 +579,7 @@ mod tests {
 
     #[test]
     fn deterministic_and_seed_dependent() {
-        let spec = TrackSpec {
-            components: 200,
-            ..TrackSpec::metro_default()
-        };
+        let spec = with_components(200);
         let a = TrackIrregularity::new(&spec, 7).unwrap();
         let b = TrackIrregularity::new(&spec, 7).unwrap();
         let c = TrackIrregularity::new(&spec, 8).unwrap();
@@ -594,10 +593,7 @@ mod tests {
 
     #[test]
     fn grid_table_and_derivatives_agree_with_exact_sum() {
-        let spec = TrackSpec {
-            components: 300,
-            ..TrackSpec::metro_default()
-        };
+        let spec = with_components(300);
         let irr = TrackIrregularity::new(&spec, 11).unwrap();
         // Fast grid against the naive reference.
         let (x, dx) = irr.components_on_grid(10.0, 0.1, 3000);

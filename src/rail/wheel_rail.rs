@@ -365,15 +365,7 @@ impl WheelRail {
 }
 
 impl ForceElement for WheelRail {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [body]);
     fn advance(&mut self, _s: &StateView, _dt: f64) {
         self.running = true;
     }
@@ -401,27 +393,9 @@ impl ForceElement for WheelRail {
         hertz + 0.5 * e.flange * e.flange / self.k_flange.max(f64::MIN_POSITIVE)
     }
     fn outputs(&self) -> Vec<String> {
-        [
-            "normal",
-            "longitudinal",
-            "lateral",
-            "spin_moment",
-            "creep_x",
-            "creep_y",
-            "creep_spin",
-            "saturation",
-            "penetration",
-            "lateral_offset",
-            "rolling_radius",
-            "flange",
-            "rail_z",
-            "rail_y",
-            "kappa_x",
-            "kappa_y",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        crate::force::output_names(
+            "normal longitudinal lateral spin_moment creep_x creep_y creep_spin saturation penetration lateral_offset rolling_radius flange rail_z rail_y kappa_x kappa_y",
+        )
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let e = self.evaluate(s);
@@ -444,9 +418,6 @@ impl ForceElement for WheelRail {
             e.kappa_x,
             e.kappa_y,
         ]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.body]
     }
 }
 
@@ -659,13 +630,7 @@ mod tests {
     }
 
     fn view(b: &[BodyState]) -> StateView<'_> {
-        StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        }
+        StateView::new(0.0, b, &[], &[], &[])
     }
 
     /// Left wheel (centre of mass on its rolling circle, y = b) at height

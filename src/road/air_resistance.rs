@@ -31,15 +31,7 @@ impl AirResistance {
 }
 
 impl ForceElement for AirResistance {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [at.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, r) = self.resistance(s);
         if r != 0.0 {
@@ -53,9 +45,6 @@ impl ForceElement for AirResistance {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (v, r) = self.resistance(s);
         out.extend([r, v * 3.6]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.at.body]
     }
 }
 
@@ -102,10 +91,7 @@ impl ElementKind for AirResistance {
         Ok(Box::new(AirResistance {
             name: cx.name().to_string(),
             group: cx.group(),
-            at: BodyPoint {
-                body: lf.body,
-                p_b: cx.point(lf, d.point),
-            },
+            at: cx.body_point(lf, d.point),
             load: d.road_load(cx.model, cx.what())?,
         }))
     }
@@ -141,13 +127,7 @@ mod tests {
                 angvel: DVec3::ZERO,
             },
         ];
-        let s = StateView {
-            t: 0.0,
-            bodies: &st,
-            joints: &[],
-            excitation: &[],
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, &st, &[], &[], &[]);
         let mut f = Forces::new(2);
         e.add_forces(&s, &mut f);
         let fa = air_drag_paper_n(0.32, 2.1, 65.0);

@@ -166,15 +166,7 @@ impl MagicFormulaTyre {
 }
 
 impl ForceElement for MagicFormulaTyre {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [wheel.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let c = self.contact(s);
         if !(c.fz > 0.0) {
@@ -197,21 +189,9 @@ impl ForceElement for MagicFormulaTyre {
         }
     }
     fn outputs(&self) -> Vec<String> {
-        [
-            "fx",
-            "fz",
-            "kappa",
-            "slip",
-            "vx",
-            "omega",
-            "wheel_speed",
-            "deflection",
-            "road_z",
-            "carcass_u",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+        crate::force::output_names(
+            "fx fz kappa slip vx omega wheel_speed deflection road_z carcass_u",
+        )
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let c = self.contact(s);
@@ -239,9 +219,6 @@ impl ForceElement for MagicFormulaTyre {
         // Non-finite inputs leave the state unchanged; the world reports the
         // non-finite body state itself.
         let _ = self.slip.advance(dt, c.vx, c.vsx, c.fz);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.wheel.body]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
@@ -319,10 +296,7 @@ impl ElementKind for MagicFormulaTyre {
         Ok(Box::new(MagicFormulaTyre {
             name: cx.name().to_string(),
             group: cx.group(),
-            wheel: BodyPoint {
-                body: lw.body,
-                p_b: cx.point(lw, d.centre),
-            },
+            wheel: cx.body_point(lw, d.centre),
             axle_b: lw.x_body_link.rotation * a,
             unloaded_radius: r0,
             rolling_radius: r_e,
@@ -390,13 +364,7 @@ mod tests {
     }
 
     fn view<'a>(b: &'a [BodyState], ex: &'a [Excitation]) -> StateView<'a> {
-        StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: ex,
-            inputs: &[],
-        }
+        StateView::new(0.0, b, &[], ex, &[])
     }
 
     /// Steady force for an imposed slip κ at speed vx and load fz.

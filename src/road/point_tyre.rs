@@ -40,15 +40,7 @@ impl PointTyre {
 }
 
 impl ForceElement for PointTyre {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [wheel.body]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let (_, _, fz) = self.contact(s);
         let c = self.wheel.world(s);
@@ -64,9 +56,6 @@ impl ForceElement for PointTyre {
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let (d, _, fz) = self.contact(s);
         out.extend([fz, d, s.excitation[self.slot].z]);
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.wheel.body]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
@@ -93,8 +82,7 @@ impl ElementKind for PointTyre {
     const TYPE: &'static str = "point_tyre";
     type Desc = PointTyreDesc;
     fn build(d: &PointTyreDesc, cx: &mut BuildCx) -> Result<Box<dyn ForceElement>> {
-        cx.nonneg("stiffness", d.stiffness)?;
-        cx.nonneg("damping", d.damping)?;
+        cx.nonneg_each([("stiffness", d.stiffness), ("damping", d.damping)])?;
         if !(d.radius > 0.0 && d.radius.is_finite()) {
             return Err(cx.err("radius must be > 0"));
         }
@@ -103,10 +91,7 @@ impl ElementKind for PointTyre {
         Ok(Box::new(PointTyre {
             name: cx.name().to_string(),
             group: cx.group(),
-            wheel: BodyPoint {
-                body: lw.body,
-                p_b: cx.point(lw, d.centre),
-            },
+            wheel: cx.body_point(lw, d.centre),
             radius: d.radius,
             k: d.stiffness,
             c: d.damping,

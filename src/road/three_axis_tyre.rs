@@ -167,15 +167,7 @@ impl ThreeAxisTyre {
 }
 
 impl ForceElement for ThreeAxisTyre {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::TYPE
-    }
-    fn group(&self) -> Option<&str> {
-        self.group.as_deref()
-    }
+    crate::force::element_identity!(bodies: [rim]);
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let c = self.contact(s);
         if c.in_contact {
@@ -191,10 +183,7 @@ impl ForceElement for ThreeAxisTyre {
         }
     }
     fn outputs(&self) -> Vec<String> {
-        ["fx", "fy", "fz", "dx", "dy", "dz", "road_z"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        crate::force::output_names("fx fy fz dx dy dz road_z")
     }
     fn eval_outputs(&self, s: &StateView, out: &mut Vec<f64>) {
         let c = self.contact(s);
@@ -218,9 +207,6 @@ impl ForceElement for ThreeAxisTyre {
         let mut x = (self.material_b, self.anchor);
         restore(&mut x, s);
         (self.material_b, self.anchor) = x;
-    }
-    fn bodies(&self) -> Vec<usize> {
-        vec![self.rim]
     }
     fn excitation_slot(&self) -> Option<usize> {
         Some(self.slot)
@@ -266,16 +252,14 @@ impl ElementKind for ThreeAxisTyre {
         if let Some(mu) = d.friction {
             cx.nonneg("friction", mu)?;
         }
-        for (key, v) in [
+        cx.nonneg_each([
             ("radial_stiffness", d.radial_stiffness),
             ("lateral_stiffness", d.lateral_stiffness),
             ("circumferential_stiffness", d.circumferential_stiffness),
             ("radial_damping", d.radial_damping),
             ("lateral_damping", d.lateral_damping),
             ("circumferential_damping", d.circumferential_damping),
-        ] {
-            cx.nonneg(key, v)?;
-        }
+        ])?;
         if !(d.radius > 0.0 && d.radius.is_finite()) {
             return Err(cx.err("radius must be > 0"));
         }
@@ -357,13 +341,7 @@ mod tests {
 
     fn eval(t: &ThreeAxisTyre, b: &[BodyState], h: f64, hd: f64) -> Forces {
         let ex = [Excitation { z: h, zd: hd }];
-        let s = StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: &ex,
-            inputs: &[],
-        };
+        let s = StateView::new(0.0, b, &[], &ex, &[]);
         let mut f = Forces::new(2);
         t.add_forces(&s, &mut f);
         f
@@ -437,13 +415,7 @@ mod tests {
     }
 
     fn view<'a>(b: &'a [BodyState], ex: &'a [Excitation]) -> StateView<'a> {
-        StateView {
-            t: 0.0,
-            bodies: b,
-            joints: &[],
-            excitation: ex,
-            inputs: &[],
-        }
+        StateView::new(0.0, b, &[], ex, &[])
     }
 
     #[test]

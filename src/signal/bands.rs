@@ -236,13 +236,7 @@ pub fn band_mean_of(band: &Band, g: impl Fn(f64) -> f64) -> f64 {
     let mut s = 0.0;
     for i in 0..=n {
         let u = u0 + h * i as f64;
-        let w = if i == 0 || i == n {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
+        let w = crate::math::simpson_weight(i, n);
         s += w * g(u.exp()) * u.exp();
     }
     s * h / 3.0 / band.width()
@@ -355,12 +349,10 @@ mod tests {
 
     #[test]
     fn white_noise_psd_band_average_is_flat() {
-        use crate::signal::psd::{WelchConfig, welch_psd};
-        use crate::signal::test_util::white_noise;
+        use crate::signal::test_util::white_noise_psd;
         let fs = 1000.0;
         let sigma = 0.5;
-        let x = white_noise(1 << 16, sigma, 77);
-        let p = welch_psd(&x, fs, &WelchConfig::hann(1024)).unwrap();
+        let p = white_noise_psd(1 << 16, sigma, 77, fs, 1024);
         let bands = BandSpec::octave(BandBase::Ten)
             .bands_between(8.0, 250.0)
             .unwrap();
