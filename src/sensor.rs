@@ -131,49 +131,41 @@ pub enum Axes {
     Link,
 }
 
+/// A sensor at a point of a link (`point_position`, `point_velocity`,
+/// `point_acceleration`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSensor {
+    pub link: String,
+    /// Point in the link frame [m].
+    pub point: [f64; 3],
+    pub axes: Axes,
+    pub components: Components,
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
+}
+
+/// A sensor of a link's rotation (`angular_velocity`, `angular_acceleration`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSensor {
+    pub link: String,
+    pub axes: Axes,
+    pub components: Components,
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
+}
+
 /// A sensor (`type = "…"`). `rate_hz` defaults to `scenario.output_rate_hz`;
 /// a rate below the step rate is anti-alias filtered before decimation.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SensorDesc {
-    PointPosition {
-        link: String,
-        point: [f64; 3],
-        axes: Axes,
-        components: Components,
-        #[serde(default)]
-        rate_hz: Option<f64>,
-    },
-    PointVelocity {
-        link: String,
-        point: [f64; 3],
-        axes: Axes,
-        components: Components,
-        #[serde(default)]
-        rate_hz: Option<f64>,
-    },
-    PointAcceleration {
-        link: String,
-        point: [f64; 3],
-        axes: Axes,
-        components: Components,
-        #[serde(default)]
-        rate_hz: Option<f64>,
-    },
-    AngularVelocity {
-        link: String,
-        axes: Axes,
-        components: Components,
-        #[serde(default)]
-        rate_hz: Option<f64>,
-    },
-    AngularAcceleration {
-        link: String,
-        axes: Axes,
-        components: Components,
-        #[serde(default)]
-        rate_hz: Option<f64>,
-    },
+    PointPosition(PointSensor),
+    PointVelocity(PointSensor),
+    PointAcceleration(PointSensor),
+    AngularVelocity(LinkSensor),
+    AngularAcceleration(LinkSensor),
     /// Orientation of a link as roll, pitch, yaw [rad] (x, y, z components).
     Orientation {
         link: String,
@@ -326,11 +318,11 @@ impl SensorSet {
         for (name, s) in &d.sensors {
             let what = format!("sensors.{name}");
             let rate = match s {
-                SensorDesc::PointPosition { rate_hz, .. }
-                | SensorDesc::PointVelocity { rate_hz, .. }
-                | SensorDesc::PointAcceleration { rate_hz, .. }
-                | SensorDesc::AngularVelocity { rate_hz, .. }
-                | SensorDesc::AngularAcceleration { rate_hz, .. }
+                SensorDesc::PointPosition(PointSensor { rate_hz, .. })
+                | SensorDesc::PointVelocity(PointSensor { rate_hz, .. })
+                | SensorDesc::PointAcceleration(PointSensor { rate_hz, .. })
+                | SensorDesc::AngularVelocity(LinkSensor { rate_hz, .. })
+                | SensorDesc::AngularAcceleration(LinkSensor { rate_hz, .. })
                 | SensorDesc::Orientation { rate_hz, .. }
                 | SensorDesc::JointPosition { rate_hz, .. }
                 | SensorDesc::JointVelocity { rate_hz, .. }
@@ -646,70 +638,33 @@ fn resolve_sensor(
         Ok::<_, Error>((lf, at))
     };
     let r: (Kind, Vec<String>, Vec<&'static str>) = match s {
-        SensorDesc::PointPosition {
-            link: l,
-            point,
-            axes,
-            components,
-            ..
-        } => {
-            let (lf, at) = frame(l, *axes, *components)?;
-            let p_b = m.point_in_body(lf, *point);
-            (Kind::Pos { at, p_b }, comp_strings(*components), vec!["m"])
-        }
-        SensorDesc::PointVelocity {
-            link: l,
-            point,
-            axes,
-            components,
-            ..
-        } => {
-            let (lf, at) = frame(l, *axes, *components)?;
-            let p_b = m.point_in_body(lf, *point);
-            (
-                Kind::Vel { at, p_b },
-                comp_strings(*components),
-                vec!["m/s"],
-            )
-        }
-        SensorDesc::PointAcceleration {
-            link: l,
-            point,
-            axes,
-            components,
-            ..
-        } => {
-            let (lf, at) = frame(l, *axes, *components)?;
-            let p_b = m.point_in_body(lf, *point);
-            let k = Kind::Acc {
-                at,
-                p_b,
-                prev: None,
+        SensorDesc::PointPosition(p)
+        | SensorDesc::PointVelocity(p)
+        | SensorDesc::PointAcceleration(p) => {
+            let (lf, at) = frame(&p.link, p.axes, p.components)?;
+            let p_b = m.point_in_body(lf, p.point);
+            // Position, velocity or acceleration of the point, with its unit.
+            let (k, unit) = match s {
+                SensorDesc::PointPosition(_) => (Kind::Pos { at, p_b }, "m"),
+                SensorDesc::PointVelocity(_) => (Kind::Vel { at, p_b }, "m/s"),
+                _ => (
+                    Kind::Acc {
+                        at,
+                        p_b,
+                        prev: None,
+                    },
+                    "m/s²",
+                ),
             };
-            (k, comp_strings(*components), vec!["m/s²"])
+            (k, comp_strings(p.components), vec![unit])
         }
-        SensorDesc::AngularVelocity {
-            link: l,
-            axes,
-            components,
-            ..
-        } => {
-            let (_, at) = frame(l, *axes, *components)?;
-            (
-                Kind::AngVel { at },
-                comp_strings(*components),
-                vec!["rad/s"],
-            )
-        }
-        SensorDesc::AngularAcceleration {
-            link: l,
-            axes,
-            components,
-            ..
-        } => {
-            let (_, at) = frame(l, *axes, *components)?;
-            let k = Kind::AngAcc { at, prev: None };
-            (k, comp_strings(*components), vec!["rad/s²"])
+        SensorDesc::AngularVelocity(a) | SensorDesc::AngularAcceleration(a) => {
+            let (_, at) = frame(&a.link, a.axes, a.components)?;
+            let (k, unit) = match s {
+                SensorDesc::AngularVelocity(_) => (Kind::AngVel { at }, "rad/s"),
+                _ => (Kind::AngAcc { at, prev: None }, "rad/s²"),
+            };
+            (k, comp_strings(a.components), vec![unit])
         }
         SensorDesc::Orientation {
             link: l,

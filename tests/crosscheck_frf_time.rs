@@ -11,7 +11,7 @@ use std::sync::Arc;
 fn check(model: &str, input: &str, outputs: &[&str]) {
     let m = Arc::new(emvib::model::load(&repo(model), &[]).unwrap());
     let outs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
-    let r = emvib::linear::verify::verify(m, input, &outs, 1.0, 100.0, 20.0, 11).unwrap();
+    let r = emvib::linear::verify::verify_at(m, input, &outs, 1.0, 100.0, 20.0, 11, None).unwrap();
     for (o, (d, f, n)) in r.outputs.iter().zip(&r.worst) {
         println!("{model} {input} → {o}: largest |ΔdB| {d:.3} at {f:.2} Hz over {n} frequencies");
         assert!(*n > 300, "too few coherent frequencies ({n})");

@@ -47,22 +47,9 @@ pub struct VerifyReport {
 }
 
 /// Runs the time-domain check of the FRF from `input` to `outputs` over
-/// `[f_lo, f_hi]` with `duration` seconds of analysed excitation, at the
-/// default excitation levels (module doc).
-pub fn verify(
-    model: Arc<Model>,
-    input: &str,
-    outputs: &[String],
-    f_lo: f64,
-    f_hi: f64,
-    duration: f64,
-    seed: u64,
-) -> Result<VerifyReport> {
-    verify_at(model, input, outputs, f_lo, f_hi, duration, seed, None)
-}
-
-/// [`verify`] with an explicit RMS level of the input signal (N, N m, m of
-/// road or m of prescribed displacement; `None`: the default levels). A
+/// `[f_lo, f_hi]` with `duration` seconds of analysed excitation, at the RMS
+/// level `rms` of the input signal (N, N m, m of road or m of prescribed
+/// displacement; `None`: the default levels of the module doc). A
 /// smaller level keeps a model with strong kinematic nonlinearity near the
 /// input in its linear range where the outputs are far below the input.
 pub fn verify_at(

@@ -139,6 +139,36 @@ fn check_speed(name: &str, v_kmh: f64) -> Result<f64, ProfileError> {
     }
 }
 
+/// A ramp segment to `target_kmh` at `rate` = (key, value [m/s²]): checks
+/// it and that it ends above (`rising`) or below the speed before it, when
+/// that is known; pushes it and returns its end speed [m/s].
+fn ramp(
+    segs: &mut Vec<Seg>,
+    known: Option<f64>,
+    n: &dyn Fn(&str) -> String,
+    target_kmh: f64,
+    (rate_key, rate): (&str, f64),
+    rising: bool,
+) -> Result<f64, ProfileError> {
+    let v = check_speed(&n("target_kmh"), target_kmh)?;
+    let rate = check_pos(&n(rate_key), rate, "m/s²")?;
+    if let Some(v0) = known {
+        if (rising && v <= v0) || (!rising && v >= v0) {
+            let (shown, how) = if rising {
+                (target_kmh, "does not exceed")
+            } else {
+                (v / KMH, "is not below")
+            };
+            return Err(bad(
+                n("target_kmh"),
+                format!("{shown} km/h {how} the speed before it ({} km/h)", v0 / KMH),
+            ));
+        }
+    }
+    segs.push(Seg::Ramp { v_end: v, rate });
+    Ok(v)
+}
+
 fn check_pos(name: &str, v: f64, unit: &str) -> Result<f64, ProfileError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -181,42 +211,16 @@ impl SpeedProfile {
                             target_kmh,
                             accel_mps2,
                         } => {
-                            let v = check_speed(&n("target_kmh"), *target_kmh)?;
-                            let a = check_pos(&n("accel_mps2"), *accel_mps2, "m/s²")?;
-                            if let Some(v0) = known {
-                                if v <= v0 {
-                                    return Err(bad(
-                                        n("target_kmh"),
-                                        format!(
-                                            "{target_kmh} km/h does not exceed the speed before it ({} km/h)",
-                                            v0 / KMH
-                                        ),
-                                    ));
-                                }
-                            }
-                            segs.push(Seg::Ramp { v_end: v, rate: a });
-                            known = Some(v);
+                            let rate = ("accel_mps2", *accel_mps2);
+                            known = Some(ramp(&mut segs, known, &n, *target_kmh, rate, true)?);
                         }
                         SegmentSpec::Brake {
                             decel_mps2,
                             target_kmh,
                         } => {
-                            let v = check_speed(&n("target_kmh"), target_kmh.unwrap_or(0.0))?;
-                            let d = check_pos(&n("decel_mps2"), *decel_mps2, "m/s²")?;
-                            if let Some(v0) = known {
-                                if v >= v0 {
-                                    return Err(bad(
-                                        n("target_kmh"),
-                                        format!(
-                                            "{} km/h is not below the speed before it ({} km/h)",
-                                            v / KMH,
-                                            v0 / KMH
-                                        ),
-                                    ));
-                                }
-                            }
-                            segs.push(Seg::Ramp { v_end: v, rate: d });
-                            known = Some(v);
+                            let rate = ("decel_mps2", *decel_mps2);
+                            let target = target_kmh.unwrap_or(0.0);
+                            known = Some(ramp(&mut segs, known, &n, target, rate, false)?);
                         }
                         SegmentSpec::Cruise {
                             duration_s,

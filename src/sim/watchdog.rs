@@ -210,60 +210,54 @@ impl Watchdog {
     }
 }
 
-/// The enabled element exerting the largest force on body `b`, as
-/// "element 'name' (type, |F| = … N)".
-pub fn largest_element(w: &World, b: usize) -> Option<String> {
+/// The enabled element (among those `pick` accepts) whose forces score
+/// highest by `score` (NaN counts as infinite; `positive`: only scores > 0
+/// count), as (score, element index).
+fn strongest_element(
+    w: &World,
+    pick: impl Fn(&dyn crate::force::ForceElement) -> bool,
+    score: impl Fn(&Forces) -> f64,
+    positive: bool,
+) -> Option<(f64, usize)> {
     let s = w.view();
     let n = w.body_states().len();
     let mut best: Option<(f64, usize)> = None;
     for (k, (e, on)) in w.elements.iter().zip(&w.enabled).enumerate() {
-        if !*on || !e.bodies().contains(&b) {
+        if !*on || !pick(e.as_ref()) {
             continue;
         }
         let mut f = Forces::new(n);
         e.add_forces(&s, &mut f);
-        let m = f.f[b].length();
+        let m = score(&f);
         let m = if m.is_nan() { f64::INFINITY } else { m };
-        if best.is_none_or(|(bm, _)| m > bm) {
+        if (!positive || m > 0.0) && best.is_none_or(|(bm, _)| m > bm) {
             best = Some((m, k));
         }
     }
-    best.map(|(m, k)| {
-        let e = &w.elements[k];
-        format!(
-            "element '{}' ({}, |F| = {m:.3e} N)",
-            e.name(),
-            e.type_name()
-        )
-    })
+    best
+}
+
+/// The enabled element exerting the largest force on body `b`, as
+/// "element 'name' (type, |F| = … N)".
+pub fn largest_element(w: &World, b: usize) -> Option<String> {
+    let best = strongest_element(w, |e| e.bodies().contains(&b), |f| f.f[b].length(), false);
+    best.map(|(m, k)| describe(w, k, format!("|F| = {m:.3e} N")))
+}
+
+/// "element 'name' (type, `what`)" of element `k`.
+fn describe(w: &World, k: usize, what: String) -> String {
+    let e = &w.elements[k];
+    format!("element '{}' ({}, {what})", e.name(), e.type_name())
 }
 
 /// The enabled element with the largest generalized force on the DOF named
 /// `dof` at the current state (for an equilibrium that was not found).
 pub fn largest_element_on_dof(w: &World, dof: &str) -> Option<String> {
     let i = w.dof_names().iter().position(|d| d == dof)?;
-    let s = w.view();
-    let n = w.body_states().len();
-    let mut best: Option<(f64, usize)> = None;
-    for (k, (e, on)) in w.elements.iter().zip(&w.enabled).enumerate() {
-        if !*on {
-            continue;
-        }
-        let mut f = Forces::new(n);
-        e.add_forces(&s, &mut f);
-        let q = w.generalized_forces(&f);
-        let m = q.get(i).map(|v| v.abs()).unwrap_or(0.0);
-        let m = if m.is_nan() { f64::INFINITY } else { m };
-        if m > 0.0 && best.is_none_or(|(bm, _)| m > bm) {
-            best = Some((m, k));
-        }
-    }
-    best.map(|(m, k)| {
-        let e = &w.elements[k];
-        format!(
-            "element '{}' ({}, {m:.3e} N or N m on that coordinate)",
-            e.name(),
-            e.type_name()
-        )
-    })
+    let score = |f: &Forces| {
+        let q = w.generalized_forces(f);
+        q.get(i).map(|v| v.abs()).unwrap_or(0.0)
+    };
+    let best = strongest_element(w, |_| true, score, true);
+    best.map(|(m, k)| describe(w, k, format!("{m:.3e} N or N m on that coordinate")))
 }

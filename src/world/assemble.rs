@@ -452,6 +452,29 @@ fn add_urdf_damping(model: &Model, elements: &mut Vec<Box<dyn ForceElement>>) {
     }
 }
 
+/// Adds the force (or torque) element of input `k` acting at `at` along
+/// `direction`; the input's kind.
+fn push_input_force(
+    elements: &mut Vec<Box<dyn ForceElement>>,
+    name: &str,
+    k: usize,
+    at: BodyPoint,
+    direction: DVec3,
+    torque: bool,
+) -> InputKind {
+    elements.push(Box::new(InputForce {
+        name: format!("input.{name}"),
+        input: k,
+        at,
+        direction,
+        torque,
+        reaction: None,
+    }));
+    InputKind::Force {
+        element: elements.len() - 1,
+    }
+}
+
 /// Named inputs; force-type inputs add their element.
 fn build_inputs(
     model: &Model,
@@ -475,37 +498,19 @@ fn build_inputs(
                 direction,
             } => {
                 let lf = model.resolve_link(link, &what)?;
-                elements.push(Box::new(InputForce {
-                    name: format!("input.{name}"),
-                    input: k,
-                    at: BodyPoint {
-                        body: lf.body,
-                        p_b: model.point_in_body(lf, *point),
-                    },
-                    direction: dir(direction)?,
-                    torque: false,
-                    reaction: None,
-                }));
-                InputKind::Force {
-                    element: elements.len() - 1,
-                }
+                let at = BodyPoint {
+                    body: lf.body,
+                    p_b: model.point_in_body(lf, *point),
+                };
+                push_input_force(elements, name, k, at, dir(direction)?, false)
             }
             InputDesc::Torque { link, direction } => {
                 let lf = model.resolve_link(link, &what)?;
-                elements.push(Box::new(InputForce {
-                    name: format!("input.{name}"),
-                    input: k,
-                    at: BodyPoint {
-                        body: lf.body,
-                        p_b: DVec3::ZERO,
-                    },
-                    direction: dir(direction)?,
-                    torque: true,
-                    reaction: None,
-                }));
-                InputKind::Force {
-                    element: elements.len() - 1,
-                }
+                let at = BodyPoint {
+                    body: lf.body,
+                    p_b: DVec3::ZERO,
+                };
+                push_input_force(elements, name, k, at, dir(direction)?, true)
             }
             InputDesc::MotorTorque {
                 rotor,

@@ -166,36 +166,25 @@ impl Mf52Longitudinal {
         let c = tir.longitudinal.clone();
         let s = tir.scaling.clone();
         const L: &str = "LONGITUDINAL_COEFFICIENTS";
-        if !(c.pcx1 * s.lcx > 0.0) {
-            return Err(tir.invalid(
-                L,
-                "PCX1",
-                format!(
-                    "shape factor C_x = PCX1·LCX = {} must be > 0",
-                    c.pcx1 * s.lcx
-                ),
-            ));
-        }
-        if !(c.pdx1 * s.lmux > 0.0) {
-            return Err(tir.invalid(
-                L,
+        // Shape factor, friction and slip stiffness at the nominal load.
+        for (v, key, what, why) in [
+            (c.pcx1 * s.lcx, "PCX1", "shape factor C_x = PCX1·LCX", ""),
+            (
+                c.pdx1 * s.lmux,
                 "PDX1",
-                format!(
-                    "friction at the nominal load μ_x = PDX1·LMUX = {} must be > 0",
-                    c.pdx1 * s.lmux
-                ),
-            ));
-        }
-        if !(c.pkx1 * s.lkx > 0.0) {
-            return Err(tir.invalid(
-                L,
+                "friction at the nominal load μ_x = PDX1·LMUX",
+                "",
+            ),
+            (
+                c.pkx1 * s.lkx,
                 "PKX1",
-                format!(
-                    "slip stiffness at the nominal load K_xκ/F_z = PKX1·LKX = {} must be > 0 \
-                     (driving slip must give a driving force)",
-                    c.pkx1 * s.lkx
-                ),
-            ));
+                "slip stiffness at the nominal load K_xκ/F_z = PKX1·LKX",
+                " (driving slip must give a driving force)",
+            ),
+        ] {
+            if !(v > 0.0) {
+                return Err(tir.invalid(L, key, format!("{what} = {v} must be > 0{why}")));
+            }
         }
         let lmux_star = s.lmux;
         let lmux_prime = A_MU * lmux_star / (1.0 + (A_MU - 1.0) * lmux_star);

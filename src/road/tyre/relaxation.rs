@@ -601,26 +601,15 @@ mod tests {
             k_vlow0: 0.0,
             v_rest: 0.0,
         };
-        assert!(
-            TransientSlip::new(
-                mf.clone(),
-                RelaxationLength::Constant { sigma: 0.0 },
-                ok_low
-            )
-            .is_err()
-        );
         let bad_low = LowSpeed {
             v_low: 0.0,
             ..ok_low
         };
-        assert!(
-            TransientSlip::new(
-                mf.clone(),
-                RelaxationLength::Constant { sigma: 0.2 },
-                bad_low
-            )
-            .is_err()
-        );
+        // A zero relaxation length, and a zero low-speed threshold.
+        for (sigma, low) in [(0.0, ok_low), (0.2, bad_low)] {
+            let r = TransientSlip::new(mf.clone(), RelaxationLength::Constant { sigma }, low);
+            assert!(r.is_err(), "sigma {sigma}");
+        }
         let mut st = TransientSlip::new(
             mf.clone(),
             RelaxationLength::Constant { sigma: 0.2 },

@@ -254,18 +254,15 @@ mod tests {
             RigSpec::parse("-5", "0..1", None),
             Err(RigError::BadLoad(_))
         ));
-        assert!(matches!(
-            RigSpec::parse("1000", "1..0", None),
-            Err(RigError::BadRange(_))
-        ));
-        assert!(matches!(
-            RigSpec::parse("1000", "0.1", None),
-            Err(RigError::BadRange(_))
-        ));
-        assert!(matches!(
-            RigSpec::parse("1000", "a..1", None),
-            Err(RigError::BadRange(_))
-        ));
+        for range in ["1..0", "0.1", "a..1"] {
+            assert!(
+                matches!(
+                    RigSpec::parse("1000", range, None),
+                    Err(RigError::BadRange(_))
+                ),
+                "{range}"
+            );
+        }
         assert_eq!(
             RigSpec::parse("1000", "0..1", Some(1)),
             Err(RigError::TooFewPoints(1))
