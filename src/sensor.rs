@@ -363,11 +363,20 @@ impl SensorSet {
                 n_channels: nc,
             });
         }
+        // One filter design per decimation factor, cloned for every channel
+        // with that factor (a design checks its response by FFT, and a
+        // vehicle has many channels at one rate).
+        let mut designs: Vec<(usize, Decimator)> = Vec::new();
         let decimators = channels
             .iter()
             .map(|c| {
-                Decimator::new(c.decimation)
-                    .map_err(|e| Error::input(&m.path, format!("sensor {}: {e}", c.name)))
+                if let Some((_, d)) = designs.iter().find(|(f, _)| *f == c.decimation) {
+                    return Ok(d.clone());
+                }
+                let d = Decimator::new(c.decimation)
+                    .map_err(|e| Error::input(&m.path, format!("sensor {}: {e}", c.name)))?;
+                designs.push((c.decimation, d.clone()));
+                Ok(d)
             })
             .collect::<Result<Vec<_>>>()?;
         let n = channels.len();
