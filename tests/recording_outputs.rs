@@ -552,11 +552,7 @@ fn analysis_spectra_and_maps_find_the_sine() {
 #[test]
 fn every_shipped_analysis_resolves_and_old_maps_are_refused() {
     let mut planned = 0;
-    for e in std::fs::read_dir(repo("models")).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().and_then(|x| x.to_str()) != Some("toml") {
-            continue;
-        }
+    for p in shipped_models() {
         let m = Arc::new(emvib::model::load(&p, &[]).unwrap());
         let Some(a) = m.desc.analysis.clone() else {
             continue;

@@ -269,11 +269,7 @@ fn huge_lines_are_not_repeated_in_errors() {
 #[test]
 fn the_watchdog_never_trips_on_a_shipped_model() {
     let mut tried = 0;
-    for e in std::fs::read_dir(repo("models")).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().and_then(|x| x.to_str()) != Some("toml") {
-            continue;
-        }
+    for p in shipped_models() {
         let m = emvib::model::load(&p, &[]).unwrap();
         let dt = m.desc.scenario.dt;
         let m = emvib::model::load(&p, &[format!("scenario.duration={}", 256.0 * dt)]).unwrap();

@@ -86,3 +86,14 @@ pub fn emvib(args: &[&str]) -> (i32, String) {
     assert!(!text.contains("panicked"), "panic: {text}");
     (out.status.code().unwrap_or(-1), text)
 }
+
+/// The shipped description files, `models/*.toml`, sorted.
+pub fn shipped_models() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(repo("models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().and_then(|x| x.to_str()) == Some("toml"))
+        .collect();
+    v.sort();
+    v
+}
