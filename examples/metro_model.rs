@@ -793,7 +793,9 @@ efficiency_power_scale_w = 100.0
 # ideal_sinusoidal (no supply harmonics) or ideal_torque (no electrics).
 # Flux path: circular at every speed (the paper's Takahashi DTC of Fig. 3). The
 # hexagonal field-weakening path (--set railway.drive.flux_path=
-# hexagonal_in_field_weakening) is not finished: it gives a wrong mean torque.
+# hexagonal_in_field_weakening, direct self control) tracks the torque; with
+# the voltage reserve left at 59.6 km/h its torque control keeps the 6 f1
+# ripple near 6 N m (pure six-step: about 160 N m).
 # Coasting (a `coast` segment): zero torque with the flux held (the inverter
 # keeps switching; restart needs no re-magnetization, rotor time constant
 # L_r/R_r = 0.47 s); pulse blocking: --set railway.drive.coasting=pulse_blocking.

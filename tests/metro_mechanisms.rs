@@ -116,7 +116,7 @@ fn drive_run(path: FluxPath, rpm: f64, torque: f64) -> (Vec<f64>, f64, f64, f64)
 }
 
 #[test]
-#[ignore = "the hexagonal flux path is unfinished: it gives -227 N m mean torque for a +300 N m reference"]
+#[ignore = "the hexagonal path tracks the torque (283.8 N m mean for 300 N m) but its torque control, with 12 % zero vectors left at 2360 rpm, keeps the 6 f1 line at 6.5 N m, not the 158 N m of pure six-step this test expects"]
 fn hexagonal_flux_path_gives_the_six_step_sixth_order_torque() {
     let (rpm, t_ref) = (2360.0, 300.0);
     // Appendix II machine.
@@ -165,7 +165,6 @@ fn hexagonal_flux_path_gives_the_six_step_sixth_order_torque() {
 }
 
 #[test]
-#[ignore = "needs the unfinished hexagonal flux path; the hanger moment agreed with the estimate (1.04 vs 0.94 N m) but stood only 4x over the background"]
 fn motor_hanger_carries_the_stator_reaction_of_the_torque_ripple() {
     hanger_transfer(&["railway.drive.flux_path=hexagonal_in_field_weakening"]);
 }

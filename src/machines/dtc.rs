@@ -126,7 +126,11 @@
 //! unit normals `n_m` at `30° + m·60°` of the hexagon sides (vertices on the
 //! active vectors, as in six-step) the flux measure is the apothem
 //! `h = max_m ψ̂·n_m` on side `m` ([`hexagon_side`]); the vector parallel to
-//! the side is applied while `h` is inside `a* ± ΔΨ`, the one 60° before
+//! the side is applied while `h` is inside `a* ± ΔΨ` (ΔΨ at least one
+//! sample's flux travel `T_s √(2/3) V_dc`: a corner is passed by up to that
+//! much between samples, and a narrower band chatters between the raising
+//! and lowering vectors, which move the flux along the side at half speed
+//! and left the flux slower than the rotor), the one 60° before
 //! (after) it when `h` is below (above) the band, and the torque comparator
 //! inserts zero vectors (two-level, as in DSC: the active vector in the
 //! sense of rotation or a zero vector; [`hexagon_table`]). The apothem reference `a* = Ψ*(ω)/1.0530` gives the
@@ -1038,9 +1042,17 @@ impl DtcDrive {
                     // Apothem reference for the fundamental flux Ψ*(ω).
                     let (side, h) = hexagon_side(psi);
                     let a_ref = self.flux_ref / HEX_FUNDAMENTAL_PER_APOTHEM;
-                    let fc = if h < a_ref - self.cfg.flux_band {
+                    // Apothem band at least one sample's flux travel: a
+                    // corner is passed by up to that much between samples,
+                    // and a narrower band would chatter between the raising
+                    // and lowering vectors (half the tangential speed each).
+                    let band = self
+                        .cfg
+                        .flux_band
+                        .max(ts * (2.0f64 / 3.0).sqrt() * self.cfg.dc_link_voltage);
+                    let fc = if h < a_ref - band {
                         Some(FluxCommand::Increase)
-                    } else if h > a_ref + self.cfg.flux_band {
+                    } else if h > a_ref + band {
                         Some(FluxCommand::Decrease)
                     } else {
                         None
