@@ -180,7 +180,7 @@ fn motor_hanger_carries_the_circular_dtc_torque_ripple() {
 /// drive's flux path `extra` (none: the shipped circular path).
 fn hanger_transfer(extra: &[&str]) {
     // Motor bogie on the rolling rig at 59.6 km/h (2360 rpm), 300 N m per
-    // motor, hexagonal flux path: the 6 f1 ripple of the electromagnetic
+    // motor, the flux path `extra` sets: the 6 f1 ripple of the electromagnetic
     // torque acts on the stator, which turns on its hanger (I_yy = 25 kg m²,
     // k = 5e6 N m/rad, c = 1.2e3 N m s/rad); the hanger passes
     // T_6 |k + jωc| / |k − I ω² + jωc| to the frame (the frame is 45 × the

@@ -6,7 +6,6 @@
 
 use super::{LineDesc, Multiples};
 use crate::signal::stft::{FrequencyTrace, order_line};
-use indexmap::IndexMap;
 
 /// One order line: (trace index, multiple) terms and its label.
 #[derive(Clone, Debug, PartialEq)]
@@ -142,11 +141,6 @@ pub fn points(
         }
     }
     out
-}
-
-/// The traces' names of an `[analysis.traces]` table, in order.
-pub fn names<T>(traces: &IndexMap<String, T>) -> Vec<&str> {
-    traces.keys().map(String::as_str).collect()
 }
 
 #[cfg(test)]

@@ -122,7 +122,7 @@ pub fn plan(desc: &AnalysisDesc, channels: &[Channel]) -> Result<Plan, String> {
         p.keep[j.channel] = true;
         p.traces.push(j);
     }
-    let names = lines::names(&desc.traces);
+    let names: Vec<&str> = desc.traces.keys().map(String::as_str).collect();
     for (name, s) in &desc.spectra {
         let what = format!("analysis.spectra.{name}");
         check_name(name, &what)?;
