@@ -47,6 +47,29 @@ struct GroupBuf {
     values: Vec<f64>,
 }
 
+impl GroupBuf {
+    /// Empty buffers with the capacity of one full chunk (rows of `n`
+    /// values until [`CHUNK_BYTES`] is reached), so that filling a chunk
+    /// never reallocates and copies (the memory is touched only as it fills).
+    fn with_chunk_capacity(g: Group) -> Self {
+        let n = g.members.len().max(1);
+        let values = CHUNK_BYTES / 8 + n;
+        GroupBuf {
+            g,
+            times: Vec::with_capacity(values / n + 1),
+            values: Vec::with_capacity(values),
+        }
+    }
+
+    /// Takes the filled chunk, leaving buffers of the same capacity.
+    fn take_chunk(&mut self) -> (Vec<f64>, Vec<f64>) {
+        let (tc, vc) = (self.times.capacity(), self.values.capacity());
+        let times = std::mem::replace(&mut self.times, Vec::with_capacity(tc));
+        let values = std::mem::replace(&mut self.values, Vec::with_capacity(vc));
+        (times, values)
+    }
+}
+
 struct PoseBuf {
     entity: String,
     times: Vec<f64>,
@@ -217,14 +240,7 @@ impl RerunWriter {
             failed: false,
             path: path.to_path_buf(),
             model: model.clone(),
-            groups: gs
-                .into_iter()
-                .map(|g| GroupBuf {
-                    g,
-                    times: Vec::new(),
-                    values: Vec::new(),
-                })
-                .collect(),
+            groups: gs.into_iter().map(GroupBuf::with_chunk_capacity).collect(),
             slot,
             poses,
             images: Vec::new(),
@@ -319,8 +335,7 @@ impl RerunWriter {
             return Ok(());
         }
         let n = gb.g.members.len();
-        let times = std::mem::take(&mut gb.times);
-        let values = std::mem::take(&mut gb.values);
+        let (times, values) = gb.take_chunk();
         let rows = times.len();
         let cols = rerun::Scalars::new(values)
             .columns(std::iter::repeat_n(n, rows))

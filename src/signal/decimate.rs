@@ -293,16 +293,19 @@ impl Decimator {
         let n = self.taps.len();
         self.buf[self.pos] = x;
         self.buf[self.pos + n] = x;
-        self.pos = (self.pos + 1) % n;
+        // Ring index without a division (this runs per channel per step).
+        self.pos += 1;
+        if self.pos == n {
+            self.pos = 0;
+        }
         self.phase += 1;
         if self.phase < self.factor {
             return None;
         }
         self.phase = 0;
         // Oldest → newest in buf[pos..pos+N]; h is symmetric, so the
-        // convolution Σ h[j] x[i−j] is this plain dot product.
-        let win = &self.buf[self.pos..self.pos + n];
-        Some(win.iter().zip(&self.taps).map(|(a, b)| a * b).sum())
+        // convolution Σ h[j] x[i−j] is this (folded) dot product.
+        Some(symmetric_dot(&self.buf[self.pos..self.pos + n], &self.taps))
     }
 
     /// Feeds a block and appends the outputs to `out`.
@@ -313,6 +316,32 @@ impl Decimator {
             }
         }
     }
+}
+
+/// `Σ_j h_j w_j` for taps symmetric about their centre (`h_j = h_{N−1−j}`,
+/// N odd): the pairs are folded, `(w_j + w_{N−1−j}) h_j`, into four partial
+/// sums (half the multiplications, and independent lanes the compiler can
+/// vectorize). The streaming and the batch filter share it, so they round
+/// alike.
+fn symmetric_dot(w: &[f64], h: &[f64]) -> f64 {
+    let n = h.len();
+    debug_assert_eq!(w.len(), n);
+    let half = n / 2;
+    let (lo, hi) = (&w[..half], &w[n - half..]);
+    let mut acc = [0.0f64; 4];
+    let mut j = 0;
+    while j + 4 <= half {
+        for (l, a) in acc.iter_mut().enumerate() {
+            *a += (lo[j + l] + hi[half - 1 - j - l]) * h[j + l];
+        }
+        j += 4;
+    }
+    while j < half {
+        acc[0] += (lo[j] + hi[half - 1 - j]) * h[j];
+        j += 1;
+    }
+    let mid = if n % 2 == 1 { w[half] * h[half] } else { 0.0 };
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + mid
 }
 
 /// Zero-phase batch decimation of a recorded array by `factor` with the
@@ -342,11 +371,7 @@ pub fn decimate(x: &[f64], factor: usize) -> Result<Vec<f64>> {
         let lo = c - half;
         let hi = c + half;
         let acc = if lo >= 0 && hi < n {
-            x[lo as usize..=hi as usize]
-                .iter()
-                .zip(h)
-                .map(|(a, b)| a * b)
-                .sum()
+            symmetric_dot(&x[lo as usize..=hi as usize], h)
         } else {
             let mut acc = 0.0;
             for (j, &hj) in h.iter().enumerate() {
@@ -369,6 +394,27 @@ pub fn decimate(x: &[f64], factor: usize) -> Result<Vec<f64>> {
 
 #[cfg(test)]
 mod tests {
+    /// The folded dot product equals the plain one (within rounding) for
+    /// symmetric taps of every length parity of the folding loop.
+    #[test]
+    fn symmetric_dot_is_the_plain_dot_product() {
+        for n in [1usize, 3, 5, 7, 9, 11, 17, 101] {
+            let h: Vec<f64> = (0..n)
+                .map(|j| {
+                    let d = (j as f64 - (n - 1) as f64 / 2.0).abs();
+                    1.0 / (1.0 + d * d)
+                })
+                .collect();
+            let w: Vec<f64> = (0..n).map(|j| (j as f64 * 0.77).sin() + 0.1).collect();
+            let plain: f64 = w.iter().zip(&h).map(|(a, b)| a * b).sum();
+            let got = super::symmetric_dot(&w, &h);
+            assert!(
+                (got - plain).abs() <= 1e-14 * plain.abs().max(1.0),
+                "n = {n}: {got} vs {plain}"
+            );
+        }
+    }
+
     use super::*;
 
     #[test]
