@@ -85,8 +85,9 @@
 //!   carry the mesh spring enter m_e.
 //! - e: one harmonic of 3 µm (ground gears of ISO 1328 grade 5–6 have a few
 //!   µm of transmission error); no backlash. The preset keeps it
-//!   load-independent (F_ref = 0); the shipped metro car reads it as the
-//!   loaded error at the rated tooth force (see `models/metro_car.md`).
+//!   load-independent (F_ref = 0), and so do the shipped metro models; reading
+//!   it as the loaded error at the rated tooth force is an opt-in (see
+//!   `models/metro_car.md`, "Mesh excitation and load").
 //! - η = 0.98 (Appendix I of the reference paper), P₀ = 100 W.
 //!
 //! ## Left out
