@@ -15,8 +15,8 @@
 //!   step of free bodies and multibodies reuses its buffers after the first
 //!   steps); the count is printed either way so a change in rapier shows.
 //!
-//! `EMVIB_ALLOC_TRACE=1` prints a backtrace of the first counted allocation
-//! (for finding it).
+//! `EMVIB_ALLOC_TRACE=N` prints backtraces of the first N counted
+//! allocations (for finding them).
 //!
 //! The vehicle tests are ignored until the target is met (their reasons
 //! give the counts measured); `cargo test --test step_no_alloc -- --ignored`
@@ -27,7 +27,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 mod common;
 
@@ -39,7 +39,8 @@ thread_local! {
     static IN_TRACE: Cell<bool> = const { Cell::new(false) };
 }
 
-static TRACE: AtomicBool = AtomicBool::new(false);
+/// Backtraces still to print (`EMVIB_ALLOC_TRACE`).
+static TRACE: AtomicU64 = AtomicU64::new(0);
 
 fn note() {
     // `try_with`: thread-local storage may be gone while a thread exits.
@@ -48,13 +49,14 @@ fn note() {
         return;
     }
     let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-    if TRACE.load(Ordering::Relaxed) && !IN_TRACE.try_with(|c| c.replace(true)).unwrap_or(true) {
+    if TRACE.load(Ordering::Relaxed) > 0 && !IN_TRACE.try_with(|c| c.replace(true)).unwrap_or(true)
+    {
         let _ = ON.try_with(|c| c.set(false));
         eprintln!(
-            "first counted allocation:\n{}",
+            "counted allocation:\n{}",
             std::backtrace::Backtrace::force_capture()
         );
-        TRACE.store(false, Ordering::Relaxed);
+        TRACE.fetch_sub(1, Ordering::Relaxed);
         let _ = ON.try_with(|c| c.set(true));
         let _ = IN_TRACE.try_with(|c| c.set(false));
     }
@@ -115,8 +117,9 @@ struct Counts {
 
 /// Prepares `file` as a run would, steps `warmup` steps, then counts `steps`.
 fn count_steps(file: &str, sets: &[&str], warmup: usize, steps: usize) -> Counts {
-    if std::env::var_os("EMVIB_ALLOC_TRACE").is_some() {
-        TRACE.store(true, Ordering::Relaxed);
+    if let Some(n) = std::env::var_os("EMVIB_ALLOC_TRACE") {
+        let n = n.to_str().and_then(|s| s.parse().ok()).unwrap_or(1);
+        TRACE.store(n, Ordering::Relaxed);
     }
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let model = Arc::new(emvib::model::load(Path::new(&common::repo(file)), &sets).unwrap());
@@ -153,37 +156,37 @@ fn check(file: &str, sets: &[&str]) {
 }
 
 #[test]
-#[ignore = "not yet met: after warm-up our layers still allocate 1 (quarter car) to 5 (metro car) times per step, rapier's step 8 to 108 times; the first of ours is rapier's modified-body list reached through RigidBodySet::index_mut in World::apply_forces (run with --ignored to see the counts)"]
+#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
 fn quarter_car_steps_without_allocating() {
     check("models/quarter_car.toml", &[]);
 }
 
 #[test]
-#[ignore = "not yet met: after warm-up our layers still allocate 1 (quarter car) to 5 (metro car) times per step, rapier's step 8 to 108 times; the first of ours is rapier's modified-body list reached through RigidBodySet::index_mut in World::apply_forces (run with --ignored to see the counts)"]
+#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
 fn coupled_four_hub_ev_steps_without_allocating() {
     check("models/four_hub_ev_stiff_bearing.toml", &[]);
 }
 
 #[test]
-#[ignore = "not yet met: after warm-up our layers still allocate 1 (quarter car) to 5 (metro car) times per step, rapier's step 8 to 108 times; the first of ours is rapier's modified-body list reached through RigidBodySet::index_mut in World::apply_forces (run with --ignored to see the counts)"]
+#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
 fn ideal_four_hub_ev_steps_without_allocating() {
     check("models/four_hub_ev_ideal.toml", &[]);
 }
 
 #[test]
-#[ignore = "not yet met: after warm-up our layers still allocate 1 (quarter car) to 5 (metro car) times per step, rapier's step 8 to 108 times; the first of ours is rapier's modified-body list reached through RigidBodySet::index_mut in World::apply_forces (run with --ignored to see the counts)"]
+#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
 fn six_by_six_steps_without_allocating() {
     check("models/six_by_six.toml", &[]);
 }
 
 #[test]
-#[ignore = "not yet met: after warm-up our layers still allocate 1 (quarter car) to 5 (metro car) times per step, rapier's step 8 to 108 times; the first of ours is rapier's modified-body list reached through RigidBodySet::index_mut in World::apply_forces (run with --ignored to see the counts)"]
+#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
 fn six_by_six_on_the_c30_road_steps_without_allocating() {
     check("models/six_by_six_road_c30.toml", &[]);
 }
 
 #[test]
-#[ignore = "not yet met: after warm-up our layers still allocate 1 (quarter car) to 5 (metro car) times per step, rapier's step 8 to 108 times; the first of ours is rapier's modified-body list reached through RigidBodySet::index_mut in World::apply_forces (run with --ignored to see the counts)"]
+#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
 fn metro_car_steps_without_allocating() {
     check("models/metro_car.toml", &[]);
 }
