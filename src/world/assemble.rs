@@ -117,6 +117,10 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     // rapier caps body speed (400 m/s by default) and per-step rotation for
     // game stability; both would clip physics, so they are lifted.
     phys.integration_parameters.normalized_max_linear_velocity = f64::MAX;
+    // No colliders, so continuous collision detection has nothing to sweep;
+    // 0 switches it off world-wide (rapier otherwise tests every dynamic body
+    // for fast motion after each solve). The trajectory does not change.
+    phys.integration_parameters.max_ccd_substeps = 0;
 
     let handles = insert_bodies(&model, &mut phys)?;
     let dofs = dof_layout(&model, &mut phys, &handles);
