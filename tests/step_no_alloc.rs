@@ -155,38 +155,22 @@ fn check(file: &str, sets: &[&str]) {
     assert_eq!(c.rapier, 0, "{file}: allocations in rapier's step");
 }
 
-#[test]
-#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
-fn quarter_car_steps_without_allocating() {
-    check("models/quarter_car.toml", &[]);
+/// One ignored vehicle test per shipped vehicle (one reason for all).
+macro_rules! vehicle_tests {
+    ($($name:ident: $file:literal,)*) => {$(
+        #[test]
+        #[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
+        fn $name() {
+            check($file, &[]);
+        }
+    )*};
 }
 
-#[test]
-#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
-fn coupled_four_hub_ev_steps_without_allocating() {
-    check("models/four_hub_ev_stiff_bearing.toml", &[]);
-}
-
-#[test]
-#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
-fn ideal_four_hub_ev_steps_without_allocating() {
-    check("models/four_hub_ev_ideal.toml", &[]);
-}
-
-#[test]
-#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
-fn six_by_six_steps_without_allocating() {
-    check("models/six_by_six.toml", &[]);
-}
-
-#[test]
-#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
-fn six_by_six_on_the_c30_road_steps_without_allocating() {
-    check("models/six_by_six_road_c30.toml", &[]);
-}
-
-#[test]
-#[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
-fn metro_car_steps_without_allocating() {
-    check("models/metro_car.toml", &[]);
+vehicle_tests! {
+    quarter_car_steps_without_allocating: "models/quarter_car.toml",
+    coupled_four_hub_ev_steps_without_allocating: "models/four_hub_ev_stiff_bearing.toml",
+    ideal_four_hub_ev_steps_without_allocating: "models/four_hub_ev_ideal.toml",
+    six_by_six_steps_without_allocating: "models/six_by_six.toml",
+    six_by_six_on_the_c30_road_steps_without_allocating: "models/six_by_six_road_c30.toml",
+    metro_car_steps_without_allocating: "models/metro_car.toml",
 }

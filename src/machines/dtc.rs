@@ -742,6 +742,12 @@ pub struct DtcDrive {
     rated: RatedPoint,
     base_speed: f64,
     voltage_limit: f64,
+    /// Apothem half-band of the hexagonal flux path \[Wb\]: `ΔΨ`, but at
+    /// least one sample's flux travel `T_s √(2/3) V_dc` (a corner is passed
+    /// by up to that much between samples, and a narrower band chatters
+    /// between the raising and lowering vectors, half the tangential speed
+    /// each).
+    hex_flux_band: f64,
     np: f64,
     observer: VoltageModelObserver,
     flux_cmp: FluxHysteresis,
@@ -820,6 +826,9 @@ impl DtcDrive {
             rated,
             base_speed,
             voltage_limit,
+            hex_flux_band: cfg
+                .flux_band
+                .max(cfg.sampling_period * (2.0f64 / 3.0).sqrt() * cfg.dc_link_voltage),
             np,
             observer: VoltageModelObserver::new(cfg.motor.r_s),
             flux_cmp: FluxHysteresis::new(cfg.flux_band),
@@ -1042,14 +1051,7 @@ impl DtcDrive {
                     // Apothem reference for the fundamental flux Ψ*(ω).
                     let (side, h) = hexagon_side(psi);
                     let a_ref = self.flux_ref / HEX_FUNDAMENTAL_PER_APOTHEM;
-                    // Apothem band at least one sample's flux travel: a
-                    // corner is passed by up to that much between samples,
-                    // and a narrower band would chatter between the raising
-                    // and lowering vectors (half the tangential speed each).
-                    let band = self
-                        .cfg
-                        .flux_band
-                        .max(ts * (2.0f64 / 3.0).sqrt() * self.cfg.dc_link_voltage);
+                    let band = self.hex_flux_band;
                     let fc = if h < a_ref - band {
                         Some(FluxCommand::Increase)
                     } else if h > a_ref + band {

@@ -394,6 +394,8 @@ pub fn decimate(x: &[f64], factor: usize) -> Result<Vec<f64>> {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     /// The folded dot product equals the plain one (within rounding) for
     /// symmetric taps of every length parity of the folding loop.
     #[test]
@@ -407,15 +409,13 @@ mod tests {
                 .collect();
             let w: Vec<f64> = (0..n).map(|j| (j as f64 * 0.77).sin() + 0.1).collect();
             let plain: f64 = w.iter().zip(&h).map(|(a, b)| a * b).sum();
-            let got = super::symmetric_dot(&w, &h);
+            let got = symmetric_dot(&w, &h);
             assert!(
                 (got - plain).abs() <= 1e-14 * plain.abs().max(1.0),
                 "n = {n}: {got} vs {plain}"
             );
         }
     }
-
-    use super::*;
 
     #[test]
     fn primed_decimator_has_no_start_up_transient() {
