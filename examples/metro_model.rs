@@ -760,12 +760,14 @@ components = 1000
 # error, efficiency 0.98 of Appendix I). Inertias for the mesh damping: the
 # bodies carrying the mesh, i.e. the pinion body (pinion + shaft + coupling
 # half, 0.052 kg m2) and the left wheelset half with the gear (51 kg m2).
-# The 3 um is load-independent here (F_ref = 0). Opt-in: read it as the
-# loaded static transmission error at the rated tooth force F_ref = T_rated /
-# r_bp = {tr:.1} N m / {rbp:.3} mm = {fref:.0} N, scaling with the transmitted
-# load (--set railway.gear_mesh.transmission_error_reference_force_n={fref:.1});
-# not shipped: it moves the rig's axle-box peak at 59.6 km/h to 2 x mesh
-# (tests/metro_gear_mesh.rs), see models/metro_car.md.
+# The 3 um is the loaded static transmission error at the rated tooth force
+# F_ref = T_rated / r_bp = {tr:.1} N m / {rbp:.3} mm = {fref:.0} N and scales
+# with the transmitted load (a mesh that transmits no torque excites
+# nothing); the stiffness wave is averaged over the face width along the
+# helical contact lines (overlap ratio 0.961). Load-independent error
+# (ablation): --set railway.gear_mesh.transmission_error_reference_force_n=0;
+# spur-type stiffness wave: --set railway.gear_mesh.helical_face_averaging=false.
+# See models/metro_car.md, "Mesh excitation and load".
 [railway.gear_mesh]
 pinion_teeth = 16
 gear_teeth = 101
@@ -776,12 +778,13 @@ face_width_mm = 70.0
 mean_mesh_stiffness_n_per_m = {kmesh}
 double_to_single_stiffness_ratio = 1.75
 stiffness_harmonics = 0
+helical_face_averaging = true
 mesh_damping_ratio = 0.05
 pinion_inertia_kg_m2 = 0.052
 gear_inertia_kg_m2 = 51.0
 transmission_error_um = [3.0]
 transmission_error_phase_deg = [0.0]
-transmission_error_reference_force_n = 0.0
+transmission_error_reference_force_n = {fref:.1}
 backlash_um = 0.0
 efficiency = 0.98
 efficiency_power_scale_w = 100.0

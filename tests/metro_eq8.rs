@@ -66,6 +66,7 @@ face_width_mm = 70.0
 mean_mesh_stiffness_n_per_m = 1.42e9
 double_to_single_stiffness_ratio = 1.0
 stiffness_harmonics = 0
+helical_face_averaging = true
 mesh_damping_ratio = 0.05
 pinion_inertia_kg_m2 = 1.0e-7
 gear_inertia_kg_m2 = 48.0

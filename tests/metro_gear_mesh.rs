@@ -1,4 +1,4 @@
-//! Gear mesh at constant speed: the axle-box vertical spectrum peaks at the mesh frequency z_p·f_pinion, and the peak moves with speed in proportion (motor bogie on a rolling rig, constant torque, ideal-torque supply so that no supply harmonic is present).
+//! Gear mesh at constant speed: the axle-box vertical spectrum peaks at the mesh frequency z_p·f_pinion, the peak moves with speed in proportion, and the mesh line is proportional to the transmitted tooth force (motor bogie on a rolling rig, constant torque, ideal-torque supply so that no supply harmonic is present).
 
 mod metro_common;
 
@@ -46,4 +46,54 @@ fn axle_box_peak_at_mesh_frequency_moves_with_speed() {
     let ratio = peaks[1] / peaks[0];
     eprintln!("peak ratio {ratio:.4}, speed ratio {:.4}", 59.6 / 40.0);
     assert!((ratio - 59.6 / 40.0).abs() < 0.02);
+}
+
+/// With the loaded transmission error (shipped), the axle-box mesh line is
+/// proportional to the tooth force the mesh transmits: the mechanism of the
+/// paper's weaker mesh line when coasting (Figs. 8, 12).
+#[test]
+fn axle_box_mesh_line_is_proportional_to_transmitted_load() {
+    let mut rows = Vec::new();
+    for torque in [0.0, 100.0, 300.0] {
+        let reference =
+            format!("elements.drive_1.reference={{type=\"torque\",torque_nm={torque}}}");
+        let sets = [
+            "railway.rig_speed_kmh=59.6",
+            "railway.drive.supply=ideal_torque",
+            reference.as_str(),
+            "switches.track=false",
+            "sensors.mesh_1.outputs=[\"mesh_frequency\",\"load\"]",
+        ];
+        let ch = run(
+            "models/metro_bogie_rig.toml",
+            &sets,
+            0.6,
+            &["ab1_l_acc.z", "mesh_1.mesh_frequency", "mesh_1.load"],
+        );
+        let fm = mean_after(&ch["mesh_1.mesh_frequency"], 0.1);
+        let load = mean_after(&ch["mesh_1.load"], 0.1);
+        let p = psd(&ch["ab1_l_acc.z"], 0.1, 1024);
+        let (_, d) = peak_in(&p, fm - 1.5 * p.df_hz(), fm + 1.5 * p.df_hz());
+        // Line amplitude ∝ √(peak density) at a fixed resolution.
+        rows.push((torque, load, d.sqrt()));
+        eprintln!(
+            "{torque:5.0} N m: transmitted load {load:8.1} N, mesh {fm:.1} Hz, axle-box line √PSD {:.4e}",
+            d.sqrt()
+        );
+    }
+    let (_, l1, a1) = rows[1];
+    let (_, l3, a3) = rows[2];
+    let (_, l0, a0) = rows[0];
+    // Linear response to an excitation ∝ load: amplitude ratio = load ratio.
+    let expect = l3 / l1;
+    eprintln!(
+        "300/100 N m: amplitude ratio {:.3}, load ratio {expect:.3}; 0/300 N m: amplitude {:.3e}, load {:.3e}",
+        a3 / a1,
+        a0 / a3,
+        (l0 / l3).abs()
+    );
+    assert!((a3 / a1 / expect - 1.0).abs() < 0.1);
+    // Without torque the mesh transmits only the losses: under 1 % of the
+    // 300 N m line.
+    assert!(a0 / a3 < 0.01);
 }

@@ -51,7 +51,11 @@ fn mesh_excitation_is_proportional_to_transmitted_load() {
         ..GearMeshSpec::metro_default()
     })
     .unwrap();
-    let geometric = GearMesh::new(&GearMeshSpec::metro_default()).unwrap();
+    let geometric = GearMesh::new(&GearMeshSpec {
+        transmission_error_reference_force_n: 0.0,
+        ..GearMeshSpec::metro_default()
+    })
+    .unwrap();
     let loads = [0.0, 650.0, 2_000.0, 6_000.0, rated];
     let mut line = String::new();
     let base = mesh_line(&loaded, 2_000.0) / 2_000.0;

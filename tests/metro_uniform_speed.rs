@@ -85,7 +85,15 @@ fn frame_and_axle_box_carry_mesh_line_and_inverter_harmonics_at_12x_rotor() {
         checks.push((name, ratio, pm));
     }
     for (name, ratio, pm) in checks {
-        assert!(pm > 1e3, "{name}: no mesh line ({pm})");
+        if name == "motor_1_acc.x" {
+            // The frame-hung motor meets the mesh only through the frame and
+            // the flexible coupling, and at cruise the loaded transmission
+            // error is 2.8 % of its rated value (≈ 610 N of 22 128 N): a line,
+            // three to four orders below the frame's and axle box's prominence.
+            assert!(pm > 30.0, "{name}: no mesh line ({pm})");
+        } else {
+            assert!(pm > 1e3, "{name}: no mesh line ({pm})");
+        }
         if name == "motor_1_acc.x" {
             // The motor housing takes the stator reaction of the torque ripple.
             assert!(

@@ -28,6 +28,20 @@
 //! k̄ = k_s [1 + (ε_α − 1)(k_d/k_s − 1)]; or its Fourier series truncated at
 //! H harmonics (smooth excitation; harmonic h has amplitude
 //! 2(k_d − k_s)|sin(π h (ε_α − 1))| / (π h)).
+//! **Helical face averaging** (`helical_face_averaging`): in a helical pair
+//! the contact lines are inclined across the face, so the transverse slices
+//! of the face width b mesh with a phase that advances by the overlap ratio
+//! ε_β = b sin|β| / (π m_n) mesh periods from one face to the other (slice
+//! model; the time-varying contact length of Maatar & Velex, J. Mech. Des.
+//! 118(4), 1996, whose Fourier coefficients carry the same
+//! sin(π h ε_β)/(π h ε_β) factor). The mesh stiffness is the face average of
+//! the slices' rectangular waves,
+//!   k_m(p) = [K(p + ε_β/2) − K(p − ε_β/2)] / ε_β,  K(x) = ∫₀^x k_rect,
+//! (continuous, piecewise linear in p), and harmonic h of the truncated
+//! series is multiplied by sinc(h ε_β). For the metro gear ε_β = 0.961: the
+//! first two harmonics fall to 4 % of the spur-type wave's, as expected of a
+//! helical pair with an overlap ratio near 1. Off, every slice is in phase
+//! (the spur-type wave of the transverse section, for any β).
 //! **Damping**: c = 2 ζ √(k̄ m_e), m_e = 1/(r_bp²/J_p + r_bg²/J_g).
 //! **Transmission error**: e(θ_p) = s_L Σ_h e_h cos(h z_p θ_p + φ_h), with
 //! the load factor s_L = 1 (`transmission_error_reference_force_n = 0`: a
@@ -75,25 +89,32 @@
 //! - k̄ and k_d/k_s from ISO 6336-1 (2006) §9: single-pair stiffness
 //!   c' ≈ 14 N/(mm µm), mesh stiffness c_γα = c'(0.75 ε_α + 0.25), per mm of
 //!   face width; so k_s = 14·70 N/µm = 9.8e8 N/m, k̄ = 1.42e9 N/m and
-//!   k_d/k_s = 1 + 0.75 = 1.75. (The helical-gear reduction factors of ISO
-//!   6336 are not applied; a helical pair with overlap ratio ≈ 1 fluctuates
-//!   less than this spur-type wave, so the default over-states the mesh
-//!   excitation.)
+//!   k_d/k_s = 1 + 0.75 = 1.75 for each transverse slice, with the face
+//!   average on (ε_β = 0.961): the helical pair's stiffness then fluctuates
+//!   by 4 % of the spur-type k_d − k_s. The spur-type wave of every slice in
+//!   phase (averaging off) over-states the fluctuation of this pair about
+//!   25-fold; at a light load its second harmonic, near the pinion's mesh
+//!   resonance, then outweighs the loaded error's fundamental.
 //! - ζ = 0.05, inside the 0.03–0.17 range usually quoted for mesh damping.
 //! - J_p = 0.012 kg m² (solid steel pinion Ø99 × 70 mm plus its shaft),
 //!   J_g = 5 kg m² (webbed steel gear Ø630 × 70 mm): only the bodies that
 //!   carry the mesh spring enter m_e.
 //! - e: one harmonic of 3 µm (ground gears of ISO 1328 grade 5–6 have a few
-//!   µm of transmission error); no backlash. The preset keeps it
-//!   load-independent (F_ref = 0), and so do the shipped metro models; reading
-//!   it as the loaded error at the rated tooth force is an opt-in (see
-//!   `models/metro_car.md`, "Mesh excitation and load").
+//!   µm of transmission error), read as the loaded static transmission error
+//!   at the rated tooth force F_ref = 1029 N m / 46.502 mm = 22 128 N (the
+//!   metro motor's rated torque over the pinion base radius), as in the
+//!   shipped metro models; no backlash. The load-independent reading
+//!   (F_ref = 0) is an ablation: in the metro car at cruise it gives a
+//!   mesh-frequency force amplitude (626 N) above the mean tooth force
+//!   (542 N), so the no-backlash mesh would pull on its teeth; see
+//!   `models/metro_car.md`, "Mesh excitation and load".
 //! - η = 0.98 (Appendix I of the reference paper), P₀ = 100 W.
 //!
 //! ## Left out
 //! Tooth friction forces along the tooth surface, load-dependent contact
-//! ratio and stiffness, profile/lead modifications, mesh-stiffness variation
-//! along the face width (helical phasing), bearing and shaft compliance
+//! ratio and stiffness, profile/lead modifications (other than through the
+//! loaded error), a no-load (manufacturing) error beside the loaded one,
+//! bearing and shaft compliance
 //! (these belong to the multibody model), lubricant squeeze, temperature.
 
 use crate::rail::contact::cross;
@@ -127,6 +148,11 @@ pub struct GearMeshSpec {
     pub double_to_single_stiffness_ratio: f64,
     /// 0: exact rectangular wave; H > 0: Fourier series truncated at H.
     pub stiffness_harmonics: usize,
+    /// Average the transverse stiffness wave over the face width along the
+    /// inclined contact lines of a helical pair (overlap ratio
+    /// ε_β = b sin|β| / (π m_n)); false: the spur-type wave of every
+    /// transverse slice in phase (no effect for β = 0).
+    pub helical_face_averaging: bool,
     /// Mesh damping ratio ζ [-].
     pub mesh_damping_ratio: f64,
     /// Pinion (with its shaft) polar inertia [kg m²], for the damping.
@@ -156,6 +182,21 @@ pub fn iso6336_mesh_stiffness(face_width_mm: f64, contact_ratio: f64) -> (f64, f
     // c' = 14 N/(mm·µm) = 14e6 N/m per mm of face width.
     let ks = 14.0e6 * face_width_mm;
     (ks, ks * (0.75 * contact_ratio + 0.25))
+}
+
+/// Overlap ratio ε_β = b sin|β| / (π m_n) of a helical pair (face width b,
+/// normal module m_n [m], helix angle β [rad]): the advance, in transverse
+/// base pitches, of the contact pattern from one face to the other.
+pub fn overlap_ratio(face_width_m: f64, normal_module_m: f64, helix_angle_rad: f64) -> f64 {
+    face_width_m * helix_angle_rad.sin().abs() / (PI * normal_module_m)
+}
+
+/// Factor sinc(h ε_β) = sin(π h ε_β)/(π h ε_β) by which averaging over a
+/// window of ε_β mesh periods scales harmonic h of a periodic wave (1 for
+/// ε_β = 0).
+pub fn face_average_factor(h: f64, averaging_width: f64) -> f64 {
+    let x = PI * h * averaging_width;
+    if x.abs() < 1e-12 { 1.0 } else { x.sin() / x }
 }
 
 /// Derived gear geometry [m, rad].
@@ -232,12 +273,14 @@ impl GearMeshSpec {
             mean_mesh_stiffness_n_per_m: kmean,
             double_to_single_stiffness_ratio: 1.75,
             stiffness_harmonics: 0,
+            helical_face_averaging: true,
             mesh_damping_ratio: 0.05,
             pinion_inertia_kg_m2: 0.012,
             gear_inertia_kg_m2: 5.0,
             transmission_error_um: vec![3.0],
             transmission_error_phase_deg: vec![0.0],
-            transmission_error_reference_force_n: 0.0,
+            // Rated tooth force: 1029 N m rated motor torque / r_bp 46.502 mm.
+            transmission_error_reference_force_n: 22_127.8,
             backlash_um: 0.0,
             efficiency: 0.98,
             efficiency_power_scale_w: 100.0,
@@ -318,6 +361,8 @@ pub struct GearMesh {
     geometry: GearGeometry,
     k_single: f64,
     k_double: f64,
+    /// Face-averaging width ε_β [mesh periods] (0: no averaging).
+    averaging_width: f64,
     damping: f64,
     te: Vec<(f64, f64)>, // (amplitude [m], phase [rad])
     half_backlash: f64,
@@ -420,11 +465,17 @@ impl GearMesh {
         let rbg = geometry.base_radius_gear;
         let me = 1.0 / (rbp * rbp / jp + rbg * rbg / jg);
         let damping = 2.0 * zeta * (kmean * me).sqrt();
+        let averaging_width = if spec.helical_face_averaging {
+            overlap_ratio(spec.face_width_mm * 1e-3, mn, beta.to_radians())
+        } else {
+            0.0
+        };
         Ok(Self {
             spec: spec.clone(),
             geometry,
             k_single,
             k_double,
+            averaging_width,
             damping,
             te,
             half_backlash: 0.5 * backlash,
@@ -457,20 +508,45 @@ impl GearMesh {
         p - p.floor()
     }
 
+    /// Face-averaging width ε_β [mesh periods]: the overlap ratio when
+    /// `helical_face_averaging` is on, else 0.
+    pub fn averaging_width(&self) -> f64 {
+        self.averaging_width
+    }
+
+    /// ∫₀^x k_rect(q) dq of the transverse rectangular wave [N/m · mesh
+    /// periods], for any real x (the wave's antiderivative).
+    fn rectangular_integral(&self, x: f64) -> f64 {
+        let w = self.geometry.contact_ratio - 1.0;
+        let n = x.floor();
+        let q = x - n;
+        n * self.spec.mean_mesh_stiffness_n_per_m
+            + self.k_double * q.min(w)
+            + self.k_single * (q - w).max(0.0)
+    }
+
     /// Mesh stiffness at pinion angle θ_p [N/m].
     pub fn stiffness(&self, pinion_angle_rad: f64) -> f64 {
         let p = self.mesh_phase(pinion_angle_rad);
         let w = self.geometry.contact_ratio - 1.0;
+        let eb = self.averaging_width;
         let h_max = self.spec.stiffness_harmonics;
         if h_max == 0 {
+            if eb > 0.0 {
+                // Face average over the window p ± ε_β/2.
+                return (self.rectangular_integral(p + 0.5 * eb)
+                    - self.rectangular_integral(p - 0.5 * eb))
+                    / eb;
+            }
             return if p < w { self.k_double } else { self.k_single };
         }
         let dk = self.k_double - self.k_single;
         let mut k = self.spec.mean_mesh_stiffness_n_per_m;
         for h in 1..=h_max {
             let hf = h as f64;
-            // c_h = Δk (1 − e^{−i2πhw}) / (i 2π h); term 2 Re(c_h e^{i2πhp}).
-            let ch = Complex64::new(dk, 0.0)
+            // c_h = Δk (1 − e^{−i2πhw}) / (i 2π h); term 2 Re(c_h e^{i2πhp}),
+            // times sinc(h ε_β) for the face average.
+            let ch = Complex64::new(dk * face_average_factor(hf, eb), 0.0)
                 * (Complex64::new(1.0, 0.0) - Complex64::from_polar(1.0, -2.0 * PI * hf * w))
                 / Complex64::new(0.0, 2.0 * PI * hf);
             k += 2.0 * (ch * Complex64::from_polar(1.0, 2.0 * PI * hf * p)).re;
@@ -625,6 +701,7 @@ mod tests {
     fn ideal_spec() -> GearMeshSpec {
         GearMeshSpec {
             double_to_single_stiffness_ratio: 1.0,
+            helical_face_averaging: false,
             mesh_damping_ratio: 0.0,
             transmission_error_um: vec![],
             transmission_error_phase_deg: vec![],
@@ -702,7 +779,12 @@ mod tests {
             s1 += 2.0 * k * (2.0 * PI * p).sin() / n as f64;
         }
         let amp = c1.hypot(s1);
-        let expect = 2.0 * (kd - ks) * (PI * w).sin() / PI;
+        // Face average over ε_β = b sin β/(π m_n) = 70 sin 15°/(6π) = 0.96115
+        // mesh periods scales it by sinc(ε_β) = sin(π ε_β)/(π ε_β) = 0.0404.
+        let eb = m.averaging_width();
+        assert!((eb - 0.961154).abs() < 1e-6, "ε_β = {eb}");
+        let sinc = (PI * eb).sin() / (PI * eb);
+        let expect = 2.0 * (kd - ks) * (PI * w).sin() / PI * sinc;
         assert!(
             (amp / expect - 1.0).abs() < 1e-3,
             "first harmonic {amp} vs {expect}"
@@ -723,6 +805,71 @@ mod tests {
             maxdev < 1e-3 * kmean,
             "truncated series deviates by {maxdev}"
         );
+    }
+
+    #[test]
+    fn face_average_matches_a_slice_sum_and_its_fourier_series() {
+        let spur_type = GearMesh::new(&GearMeshSpec {
+            helical_face_averaging: false,
+            ..GearMeshSpec::metro_default()
+        })
+        .unwrap();
+        let averaged = GearMesh::new(&GearMeshSpec::metro_default()).unwrap();
+        let eb = averaged.averaging_width();
+        let pitch = 2.0 * PI / 16.0;
+        let kmean = averaged.spec().mean_mesh_stiffness_n_per_m;
+        // Reference: the face cut into n slices, each a spur-type wave
+        // shifted by its share of ε_β (the slice model of a helical pair).
+        let n = 4000;
+        let mut worst: f64 = 0.0;
+        for i in 0..500 {
+            let p = i as f64 / 500.0;
+            let slices: f64 = (0..n)
+                .map(|j| {
+                    let s = ((j as f64 + 0.5) / n as f64 - 0.5) * eb;
+                    spur_type.stiffness((p + s) * pitch)
+                })
+                .sum::<f64>()
+                / n as f64;
+            worst = worst.max((averaged.stiffness(p * pitch) - slices).abs());
+        }
+        assert!(worst < 1e-3 * kmean, "slice sum deviates by {worst}");
+        // The averaged wave is continuous: its Fourier series with the
+        // sinc(h ε_β) factors converges to it uniformly.
+        let series = GearMesh::new(&GearMeshSpec {
+            stiffness_harmonics: 400,
+            ..GearMeshSpec::metro_default()
+        })
+        .unwrap();
+        let mut worst_series: f64 = 0.0;
+        let (mut kmin, mut kmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..500 {
+            let th = (i as f64 + 0.25) / 500.0 * pitch;
+            let k = averaged.stiffness(th);
+            worst_series = worst_series.max((series.stiffness(th) - k).abs());
+            kmin = kmin.min(k);
+            kmax = kmax.max(k);
+        }
+        assert!(
+            worst_series < 1e-3 * kmean,
+            "series deviates by {worst_series}"
+        );
+        // Peak-to-peak: 4 % of the spur-type k_d − k_s (ε_β near 1).
+        let (ks, kd) = averaged.stiffness_levels();
+        eprintln!(
+            "ε_β = {eb:.5}: averaged stiffness {kmin:.4e}..{kmax:.4e} N/m (spur-type {ks:.4e}..{kd:.4e})"
+        );
+        assert!(kmax - kmin < 0.1 * (kd - ks));
+        // A spur pair (β = 0) has nothing to average.
+        let spur = GearMesh::new(&GearMeshSpec {
+            helix_angle_deg: 0.0,
+            ..GearMeshSpec::metro_default()
+        })
+        .unwrap();
+        assert_eq!(spur.averaging_width(), 0.0);
+        let (ks0, kd0) = spur.stiffness_levels();
+        assert_eq!(spur.stiffness(0.0), kd0);
+        assert_eq!(spur.stiffness(0.9 * pitch), ks0);
     }
 
     /// Two rigid inertias through the mesh: pinion J_p driven by torque T_p,

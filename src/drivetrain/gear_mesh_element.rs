@@ -38,7 +38,7 @@
 //! Output `load` is F̄ [N].
 //!
 //! Left out: what [`crate::drivetrain::gear_mesh`] leaves out (tooth friction,
-//! load-dependent contact ratio, helical phasing); bearing compliance (the
+//! load-dependent contact ratio, profile and lead modifications); bearing compliance (the
 //! joints are rigid).
 
 use crate::drivetrain::{GearMesh, MeshForce, MeshLayout, MeshState};
