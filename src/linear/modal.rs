@@ -3,7 +3,14 @@
 //! `−Re λ/|λ|`, damped frequency `Im λ/2π`, kinetic-energy share per body and
 //! a generated description of the dominant motion. Eigenvalues with
 //! `|λ| < 2π·0.01 Hz` are rigid-body (zero-frequency) modes, listed apart.
-//! Eigen-solver: faer's general real eigendecomposition.
+//! Eigen-solver: faer's general real eigendecomposition of the balanced
+//! matrix D⁻¹ A D (Parlett & Reinsch, Numer. Math. 13, 1969, as LAPACK's
+//! xGEBAL does before xGEEV: D diagonal with powers of two, so the scaling
+//! is exact), eigenvectors mapped back by D. A state matrix mixes the
+//! identity block with stiffness over mass (here up to 1e6–1e7 against 1),
+//! and faer 0.24's Schur iteration did not terminate on such an unbalanced
+//! six-by-six matrix (`tests/modal_balance.rs`) that the balanced form
+//! solves in milliseconds.
 
 use super::linearize::LinearModel;
 use crate::world::World;
@@ -42,10 +49,64 @@ const MOTION: [&str; 6] = [
     "yaw (rotation about z)",
 ];
 
-/// Eigenvalues and eigenvectors of a real square matrix (faer).
+/// Diagonal balancing of `a` in place (Parlett–Reinsch with powers of two,
+/// the diagonal left as it is): returns d with a ← D⁻¹ a D, D = diag(d), so
+/// that each row and column of the off-diagonal part have comparable 1-norms.
+pub(crate) fn balance(a: &mut faer::Mat<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut d = vec![1.0f64; n];
+    // Each sweep scales row i by 1/f and column i by f where that lowers
+    // the sum of the two norms by 5 % or more; a few sweeps converge.
+    for _sweep in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0f64, 0.0f64);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            let s = c + r;
+            let (mut cc, mut rr, mut f) = (c, r, 1.0f64);
+            while cc < 0.5 * rr {
+                cc *= 2.0;
+                rr *= 0.5;
+                f *= 2.0;
+            }
+            while cc >= 2.0 * rr {
+                cc *= 0.5;
+                rr *= 2.0;
+                f *= 0.5;
+            }
+            if cc + rr < 0.95 * s {
+                changed = true;
+                d[i] *= f;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    d
+}
+
+/// Eigenvalues and eigenvectors (unit 2-norm columns) of a real square
+/// matrix: faer on the balanced matrix, vectors mapped back (file doc).
 pub fn eigen(a: &rapier3d_f64::na::DMatrix<f64>) -> Option<(Vec<Complex64>, Vec<Vec<Complex64>>)> {
     let n = a.nrows();
-    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    if a.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    let d = balance(&mut m);
     let e = m.eigen().ok()?;
     let s = e.S();
     let u = e.U();
@@ -57,12 +118,19 @@ pub fn eigen(a: &rapier3d_f64::na::DMatrix<f64>) -> Option<(Vec<Complex64>, Vec<
         .collect();
     let vecs: Vec<Vec<Complex64>> = (0..n)
         .map(|j| {
-            (0..n)
+            let mut v: Vec<Complex64> = (0..n)
                 .map(|i| {
                     let c = u[(i, j)];
-                    Complex64::new(c.re, c.im)
+                    Complex64::new(c.re, c.im) * d[i]
                 })
-                .collect()
+                .collect();
+            let norm = v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+            if norm > 0.0 {
+                for c in v.iter_mut() {
+                    *c /= norm;
+                }
+            }
+            v
         })
         .collect();
     Some((vals, vecs))
@@ -196,4 +264,82 @@ pub fn describe(w: &World, q: &[Complex64]) -> (String, Vec<(String, f64)>) {
         desc = format!("{desc} + {}", part(order[1]));
     }
     (desc, energy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapier3d_f64::na::DMatrix;
+
+    /// A badly scaled state matrix [[0, I], [−K/m, −C/m]] of a chain.
+    fn chain(n: usize) -> DMatrix<f64> {
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            let (k, c, m) = (1e7 * (1.0 + i as f64), 50.0, 0.1 + 10.0 * i as f64);
+            a[(n + i, i)] -= 2.0 * k / m;
+            a[(n + i, n + i)] -= c / m;
+            if i > 0 {
+                a[(n + i, i - 1)] += k / m;
+            }
+            if i + 1 < n {
+                a[(n + i, i + 1)] += k / m;
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn balancing_is_an_exact_similarity_and_evens_the_norms() {
+        let a = chain(6);
+        let n = a.nrows();
+        let mut m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+        let d = balance(&mut m);
+        let (mut worst_before, mut worst_after) = (1.0f64, 1.0f64);
+        for i in 0..n {
+            // B = D⁻¹ A D entry by entry, exactly (powers of two).
+            for j in 0..n {
+                assert_eq!(m[(i, j)], a[(i, j)] * d[j] / d[i]);
+            }
+            assert!(d[i].log2().fract() == 0.0);
+            let (mut c0, mut r0, mut c1, mut r1) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for j in 0..n {
+                if j != i {
+                    c0 += a[(j, i)].abs();
+                    r0 += a[(i, j)].abs();
+                    c1 += m[(j, i)].abs();
+                    r1 += m[(i, j)].abs();
+                }
+            }
+            worst_before = worst_before.max((c0 / r0).max(r0 / c0));
+            worst_after = worst_after.max((c1 / r1).max(r1 / c1));
+        }
+        eprintln!("row/column norm ratio: {worst_before:.1e} before, {worst_after:.2} after");
+        assert!(worst_before > 1e3);
+        assert!(worst_after <= 4.0);
+    }
+
+    #[test]
+    fn eigen_pairs_of_the_original_matrix() {
+        let a = chain(6);
+        let n = a.nrows();
+        let (vals, vecs) = eigen(&a).expect("eigen");
+        let ac = a.map(|x| Complex64::new(x, 0.0));
+        let scale = a.abs().max();
+        for (lam, v) in vals.iter().zip(&vecs) {
+            let v = rapier3d_f64::na::DVector::from_vec(v.clone());
+            assert!((v.norm() - 1.0).abs() < 1e-12);
+            let r = &ac * &v - v.map(|c| c * lam);
+            assert!(
+                r.norm() < 1e-9 * scale,
+                "residual {} for λ = {lam}",
+                r.norm()
+            );
+        }
+        assert_eq!(vals.len(), n);
+        // Non-finite input is refused, not iterated on.
+        let mut bad = a.clone();
+        bad[(0, 0)] = f64::NAN;
+        assert!(eigen(&bad).is_none());
+    }
 }
