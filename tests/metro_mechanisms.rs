@@ -1,4 +1,4 @@
-//! Mechanisms of the metro drive and mesh lines: (1) with a loaded transmission error the mesh excitation is proportional to the transmitted load and vanishes without it; (2) the hexagonal flux path of field weakening makes the 6 f₁ torque ripple of the closed-form six-step estimate, an order of magnitude above the circular DTC's; (3) that ripple reaches the frame through the motor hanger as the stator's reaction torque times the single-degree-of-freedom transmissibility of the stator on its hanger.
+//! Mechanisms of the metro drive and mesh lines: (1) with a loaded transmission error the mesh excitation is proportional to the transmitted load and vanishes without it; (2) the hexagonal flux path of field weakening makes the 6 f₁ torque ripple of the closed-form six-step estimate, an order of magnitude above the circular DTC's; (3) that ripple reaches the frame through the motor hanger as the stator's reaction torque times the single-degree-of-freedom transmissibility of the stator on its hanger; (4) linearized, the loaded error adds no stiffness (its load is frozen at the reference state).
 
 mod metro_common;
 
@@ -229,4 +229,34 @@ fn hanger_transfer(extra: &[&str]) {
     );
     assert!(m6 >= 5.0 * mbg);
     assert!((m6 / (t6 * tr) - 1.0).abs() < 0.3, "{m6} vs {}", t6 * tr);
+}
+
+/// Linearized, the loaded transmission error adds no stiffness of its own:
+/// the element's filtered load is frozen at the run's reference state (the
+/// static equilibrium, unloaded here), so with the pinion wound up against
+/// the gear (an initial offset of 1e-4 rad: ≈ 6.6 kN through the mesh) the
+/// stiffness matrix equals the one without the error (an instantaneous load
+/// would add k̄ e/F_ref ≈ 19 % of the mesh stiffness at mesh phase 0).
+#[test]
+fn linearization_freezes_the_mesh_load() {
+    let stiffness = |extra: &[&str]| {
+        let mut sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+        sets.push("scenario.initial.joint_positions.pn1_bearing=1e-4".into());
+        let m = std::sync::Arc::new(
+            emvib::model::load(&repo("models/metro_bogie_rig.toml"), &sets).unwrap(),
+        );
+        let (mut w, _, _) = emvib::sim::prepare(m, true).unwrap();
+        let lm = emvib::linear::linearize::linearize(&mut w, &[], &[]).unwrap();
+        let t = &lm.t;
+        t * &lm.k * t.transpose()
+    };
+    let loaded = stiffness(&[]);
+    let no_error = stiffness(&[
+        "railway.gear_mesh.transmission_error_um=[]",
+        "railway.gear_mesh.transmission_error_phase_deg=[]",
+    ]);
+    let diff = (&loaded - &no_error).abs().max();
+    let scale = no_error.abs().max();
+    eprintln!("max |K_loaded − K_no_error| = {diff:.3e}, max |K| = {scale:.3e}");
+    assert!(diff <= 1e-6 * scale);
 }

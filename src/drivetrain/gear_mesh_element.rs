@@ -33,9 +33,14 @@
 //! transmits: the element low-passes k̄ (r_bp θ_p − r_bg θ_g) at every step
 //! (first order, τ_L = 20 ms: 12 mesh periods at 629 Hz, so F̄ follows the
 //! traction load and the speed loop but not the mesh or drive-harmonic
-//! vibration), starting from the value at the first step; before the first
-//! step (static equilibrium, linearization) the instantaneous value is used.
-//! Output `load` is F̄ [N].
+//! vibration), starting from the value at the run's reference state (after
+//! the static equilibrium, [`crate::force::ForceElement::set_reference`]).
+//! Linearization about that state (step check, `emvib modal`, `emvib frf`)
+//! sees F̄ frozen there, as the filter holds it over the mesh vibration; an
+//! instantaneous F̄ would add a spurious stiffness k̄ e s_L'(F̄) of up to
+//! k̄ e/F_ref ≈ 19 % of the mesh stiffness. Only the static equilibrium
+//! itself, before a reference exists, uses the instantaneous value. F̄ is
+//! saved and restored with the world's snapshots. Output `load` is F̄ [N].
 //!
 //! Left out: what [`crate::drivetrain::gear_mesh`] leaves out (tooth friction,
 //! load-dependent contact ratio, profile and lead modifications); bearing compliance (the
@@ -122,6 +127,19 @@ impl ForceElement for GearMeshElement {
             None => f,
             Some(l) => l + (dt / MESH_LOAD_FILTER_TAU_S).min(1.0) * (f - l),
         });
+    }
+    fn set_reference(&mut self, s: &StateView) {
+        // The operating point's load: linearization (step check, modal, FRF)
+        // probes the mesh with this F̄ frozen, as the 20 ms filter holds it
+        // over the mesh vibration, and the run's filter starts from it.
+        let f = self.law.quasi_static_force(&self.mesh_state(s));
+        self.load = f.is_finite().then_some(f);
+    }
+    fn save_internal(&self) -> Option<Snapshot> {
+        Some(snapshot(&self.load))
+    }
+    fn restore_internal(&mut self, s: &Snapshot) {
+        restore(&mut self.load, s)
     }
     fn add_forces(&self, s: &StateView, out: &mut Forces) {
         let f = self.mesh_force(s);
