@@ -129,9 +129,12 @@ def test_ctrl_c_stops_a_long_run():
     timer = threading.Timer(0.5, _thread.interrupt_main)
     t0 = time.monotonic()
     timer.start()
+    # 300 s of the quarter car take about 20 s uninterrupted in the dev
+    # profile: long enough to be stopped part-way, bounded so that a lost
+    # interrupt fails here ("DID NOT RAISE") instead of running on.
     with pytest.raises(KeyboardInterrupt):
-        m.run(duration=1.0e4)
-    assert time.monotonic() - t0 < 30.0
+        m.run(duration=300.0)
+    assert time.monotonic() - t0 < 15.0
 
 
 def test_simulation_failure_raises_like_the_cli(tmp_path):

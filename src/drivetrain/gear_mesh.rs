@@ -93,8 +93,9 @@
 //!   average on (ε_β = 0.961): the helical pair's stiffness then fluctuates
 //!   by 4 % of the spur-type k_d − k_s. The spur-type wave of every slice in
 //!   phase (averaging off) over-states the fluctuation of this pair about
-//!   25-fold; at a light load its second harmonic, near the pinion's mesh
-//!   resonance, then outweighs the loaded error's fundamental.
+//!   25-fold; at part load (the bogie rig at 300 N m) its second harmonic,
+//!   near the pinion's mesh resonance, then outweighs the scaled-down loaded
+//!   error's fundamental at the axle boxes.
 //! - ζ = 0.05, inside the 0.03–0.17 range usually quoted for mesh damping.
 //! - J_p = 0.012 kg m² (solid steel pinion Ø99 × 70 mm plus its shaft),
 //!   J_g = 5 kg m² (webbed steel gear Ø630 × 70 mm): only the bodies that
