@@ -4,6 +4,7 @@ exit-code classes; a long run stops on Ctrl-C."""
 
 import json
 import os
+import signal
 import subprocess
 import threading
 import time
@@ -125,16 +126,23 @@ def test_linearize_equals_cli(tmp_path):
 
 
 def test_ctrl_c_stops_a_long_run():
-    m = emvib.load(QC)
-    timer = threading.Timer(0.5, _thread.interrupt_main)
-    t0 = time.monotonic()
-    timer.start()
-    # 300 s of the quarter car take about 20 s uninterrupted in the dev
-    # profile: long enough to be stopped part-way, bounded so that a lost
-    # interrupt fails here ("DID NOT RAISE") instead of running on.
-    with pytest.raises(KeyboardInterrupt):
-        m.run(duration=300.0)
-    assert time.monotonic() - t0 < 15.0
+    # A process started with SIGINT ignored (a background job of a
+    # non-interactive shell) has no KeyboardInterrupt handler, and
+    # interrupt_main() then does nothing: install Python's own for the test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        m = emvib.load(QC)
+        timer = threading.Timer(0.5, _thread.interrupt_main)
+        t0 = time.monotonic()
+        timer.start()
+        # 300 s of the quarter car take about 20 s uninterrupted in the dev
+        # profile: long enough to be stopped part-way, bounded so that a lost
+        # interrupt fails here ("DID NOT RAISE") instead of running on.
+        with pytest.raises(KeyboardInterrupt):
+            m.run(duration=300.0)
+        assert time.monotonic() - t0 < 15.0
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_simulation_failure_raises_like_the_cli(tmp_path):
