@@ -120,17 +120,11 @@ type Mode = (f64, f64, &'static str);
 /// Modes below 6 Hz of the six-by-six with body parameters `p` (URDF and a
 /// variant description written to `dir`).
 fn low_modes(dir: &Path, p: &BodyParams) -> Result<Vec<Mode>, String> {
-    let urdf = dir.join("fit.urdf");
-    std::fs::write(&urdf, geometry::urdf(false, false, p)).map_err(|e| e.to_string())?;
-    let base = std::fs::canonicalize("models/six_by_six.toml").map_err(|e| e.to_string())?;
-    let toml = dir.join("fit.toml");
-    std::fs::write(
-        &toml,
-        format!(
-            "extends = \"{}\"\n\n[model]\nname = \"six_by_six_fit_trial\"\nurdf = \"{}\"\n",
-            base.display(),
-            urdf.display()
-        ),
+    let toml = geometry::write_variant(
+        dir,
+        "six_by_six_fit_trial",
+        Path::new("models/six_by_six.toml"),
+        p,
     )
     .map_err(|e| e.to_string())?;
     let m = Arc::new(emvib::model::load(&toml, &[]).map_err(|e| e.to_string())?);

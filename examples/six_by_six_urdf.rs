@@ -36,6 +36,7 @@
 //! ```
 
 #[path = "shared/six_by_six_geometry.rs"]
+#[allow(dead_code)] // write_variant serves the fit example
 mod geometry;
 
 fn main() {

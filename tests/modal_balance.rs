@@ -23,17 +23,11 @@ fn eigen_of_an_unbalanced_six_by_six_state_matrix_terminates() {
         note: "eigen-solver regression case",
     };
     let dir = common::tmpdir("modal_balance");
-    let urdf = dir.join("six_by_six_case.urdf");
-    std::fs::write(&urdf, geometry::urdf(false, false, &body)).unwrap();
-    let base = std::fs::canonicalize(common::repo("models/six_by_six.toml")).unwrap();
-    let toml = dir.join("six_by_six_case.toml");
-    std::fs::write(
-        &toml,
-        format!(
-            "extends = \"{}\"\n\n[model]\nname = \"six_by_six_case\"\nurdf = \"{}\"\n",
-            base.display(),
-            urdf.display()
-        ),
+    let toml = geometry::write_variant(
+        &dir,
+        "six_by_six_case",
+        &common::repo("models/six_by_six.toml"),
+        &body,
     )
     .unwrap();
     // At the static equilibrium (as `emvib modal` and the start-of-run step

@@ -344,3 +344,27 @@ pub fn urdf(maximal: bool, tree: bool, body: &BodyParams) -> String {
 fn round3(v: f64) -> f64 {
     (v * 1000.0).round() / 1000.0
 }
+
+/// Writes `<name>.urdf` for `body` and `<name>.toml` extending the
+/// description `base` with that URDF into `dir`; returns the description's
+/// path (a variant of the shipped model with other body values).
+pub fn write_variant(
+    dir: &std::path::Path,
+    name: &str,
+    base: &std::path::Path,
+    body: &BodyParams,
+) -> std::io::Result<std::path::PathBuf> {
+    let urdf_path = dir.join(format!("{name}.urdf"));
+    std::fs::write(&urdf_path, urdf(false, false, body))?;
+    let base = std::fs::canonicalize(base)?;
+    let toml = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &toml,
+        format!(
+            "extends = \"{}\"\n\n[model]\nname = \"{name}\"\nurdf = \"{}\"\n",
+            base.display(),
+            urdf_path.display()
+        ),
+    )?;
+    Ok(toml)
+}
