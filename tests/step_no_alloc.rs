@@ -10,17 +10,18 @@
 //!   driver, element internal states such as the drives and air gaps,
 //!   element forces, applying them) and [`World::step_after_physics`] (road,
 //!   excitation, state view): asserted to be zero;
-//! - **rapier's step** (`world.phys.step()`, the multibody solver): counted
-//!   and printed. It is asserted to be zero as well where it is (rapier's
-//!   step of free bodies and multibodies reuses its buffers after the first
-//!   steps); the count is printed either way so a change in rapier shows.
+//! - **rapier's step** (`world.phys.step()`, the multibody solver and the
+//!   impulse-joint loop closures): counted, printed and asserted to be zero.
 //!
 //! `EMVIB_ALLOC_TRACE=N` prints backtraces of the first N counted
 //! allocations (for finding them).
 //!
-//! The vehicle tests are ignored until the target is met (their reasons
-//! give the counts measured); `cargo test --test step_no_alloc -- --ignored`
-//! prints the counts.
+//! `--nocapture` prints the counts. rapier's step allocates nothing per
+//! step with the vendored patch (vendor/README.md: in-place LU factors,
+//! generalized-force and solver buffers kept, the stage cursors reset in
+//! place, forces set outside the modified-body set); the published 0.36.1
+//! allocated 8 to 108 times per step on these vehicles and our force
+//! application 1 to 5 times (the modified-body list's regrowth).
 
 use emvib::world::World;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -155,11 +156,10 @@ fn check(file: &str, sets: &[&str]) {
     assert_eq!(c.rapier, 0, "{file}: allocations in rapier's step");
 }
 
-/// One ignored vehicle test per shipped vehicle (one reason for all).
+/// One test per shipped vehicle.
 macro_rules! vehicle_tests {
     ($($name:ident: $file:literal,)*) => {$(
         #[test]
-        #[ignore = "not yet met, inside rapier 0.36: after warm-up our layers allocate 1 (quarter car) to 5 (metro car) times per step, all of it the regrowth of rapier's modified-body list (emptied by every step, refilled through RigidBodySet::index_mut in World::apply_forces); rapier's step 8 to 108 times (among them, per step: two DVector::zeros for the solver velocities, two owned matrices and two LU::new per multibody, the StageSync cursors); see README, Speed (run with --ignored to see the counts, EMVIB_ALLOC_TRACE=N for the sites)"]
         fn $name() {
             check($file, &[]);
         }
@@ -170,7 +170,9 @@ vehicle_tests! {
     quarter_car_steps_without_allocating: "models/quarter_car.toml",
     coupled_four_hub_ev_steps_without_allocating: "models/four_hub_ev_stiff_bearing.toml",
     ideal_four_hub_ev_steps_without_allocating: "models/four_hub_ev_ideal.toml",
+    paper_four_hub_ev_steps_without_allocating: "models/four_hub_ev.toml",
     six_by_six_steps_without_allocating: "models/six_by_six.toml",
     six_by_six_on_the_c30_road_steps_without_allocating: "models/six_by_six_road_c30.toml",
+    six_by_six_maximal_steps_without_allocating: "models/six_by_six_maximal.toml",
     metro_car_steps_without_allocating: "models/metro_car.toml",
 }

@@ -337,16 +337,19 @@ impl World {
     }
 
     /// Applies a wrench set to the rapier bodies (replacing their forces).
+    ///
+    /// Through `RigidBodySet::set_user_force_and_torque` (in the patched
+    /// rapier, `vendor/`): a force set every step does not enter a body in
+    /// rapier's modified set, which would redo the island and joint-layout
+    /// bookkeeping at the next step. emvib's bodies never sleep.
     pub fn apply_forces(&mut self, forces: &Forces) {
         for (b, d) in self.dynamics.iter().enumerate() {
             if *d == BodyDyn::Static {
                 continue;
             }
-            let rb = &mut self.phys.bodies[self.handles[b]];
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-            rb.add_force(forces.f[b], false);
-            rb.add_torque(forces.tau[b], false);
+            self.phys
+                .bodies
+                .set_user_force_and_torque(self.handles[b], forces.f[b], forces.tau[b]);
         }
     }
 
