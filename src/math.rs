@@ -122,6 +122,38 @@ pub(crate) fn simpson_weight(i: usize, n: usize) -> f64 {
     }
 }
 
+/// Clears the upper halves of the AVX registers (`vzeroupper`) on an x86-64
+/// CPU that has AVX; does nothing elsewhere.
+///
+/// A vectorised routine that returns with non-zero upper register halves
+/// (faer's eigen-solver kernels, used by the step check, do) leaves the core
+/// in a state where every later legacy-SSE instruction — the f64 code of
+/// emvib and rapier, compiled for baseline x86-64 — carries a false
+/// dependency on those halves (the SSE/AVX transition penalty of Intel
+/// cores), until something clears them. One eigen-decomposition in the
+/// middle of a coupled-EV run made every later step 12–14 % slower (one
+/// core, the bench in `README.md`, Speed). `vzeroupper` leaves the low
+/// 128 bits, the only part SSE code uses, untouched; it costs about a cycle.
+/// [`crate::world::World::step`] calls it first, so whatever ran before on
+/// the thread cannot slow the step.
+#[inline]
+pub fn clear_simd_upper_state() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked just above).
+            unsafe { zero_upper() }
+        }
+    }
+}
+
+/// `vzeroupper` (AVX).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn zero_upper() {
+    std::arch::x86_64::_mm256_zeroupper();
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,5 +208,17 @@ mod tests {
             let r = rotation_vector(q);
             assert!((r - n * theta).length() < 1e-12 * theta, "{theta}: {r}");
         }
+    }
+
+    #[test]
+    fn clearing_the_upper_simd_state_keeps_f64_values() {
+        // The f64 arithmetic lives in the low 128 bits, which vzeroupper keeps.
+        let v: Vec<f64> = (0..64).map(|i| (i as f64 * 0.37).sin()).collect();
+        let before: f64 = v.iter().map(|x| x * x).sum();
+        let mid = std::hint::black_box(v[17] * 3.0);
+        clear_simd_upper_state();
+        assert_eq!(std::hint::black_box(mid), v[17] * 3.0);
+        let after: f64 = v.iter().map(|x| x * x).sum();
+        assert_eq!(before, after);
     }
 }

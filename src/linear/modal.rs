@@ -107,7 +107,12 @@ pub fn eigen(a: &rapier3d_f64::na::DMatrix<f64>) -> Option<(Vec<Complex64>, Vec<
     }
     let mut m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
     let d = balance(&mut m);
-    let e = m.eigen().ok()?;
+    let e = m.eigen();
+    // faer's kernels may return with dirty upper AVX halves, which would slow
+    // the SSE code that runs next on this thread (a run's step check is
+    // followed by the sensors and the next step).
+    crate::math::clear_simd_upper_state();
+    let e = e.ok()?;
     let s = e.S();
     let u = e.U();
     let vals: Vec<Complex64> = (0..n)

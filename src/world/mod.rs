@@ -243,6 +243,10 @@ impl World {
     /// One fixed step of length `dt`: [`Self::step_before_physics`],
     /// rapier's step, [`Self::step_after_physics`].
     pub fn step(&mut self) -> Result<()> {
+        // Whatever ran on this thread before (an eigen-solver's AVX kernels)
+        // must not leave the step's SSE code paying for dirty upper
+        // register halves (see the function's doc).
+        crate::math::clear_simd_upper_state();
         self.step_before_physics()?;
         self.phys.step();
         self.step_after_physics()
