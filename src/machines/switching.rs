@@ -56,7 +56,7 @@ use crate::machines::inverter::{
 };
 use crate::machines::pmsm_machine::PmsmMachine;
 use crate::machines::svpwm::{carrier, on_interval};
-use crate::machines::transforms::{ClarkeScaling, inverse_clarke, inverse_park, park};
+use crate::machines::transforms::{ClarkeScaling, inverse_clarke, park};
 
 const SQRT3_2: f64 = 0.866_025_403_784_438_6;
 /// Unit vectors of the phase axes in αβ (amplitude-invariant: `i_x = n_x · i_αβ`).
@@ -353,7 +353,8 @@ struct FreeSeg {
     a0: [f64; 2],
     xp: [Complex64; 2],
     omega: f64,
-    theta0: f64,
+    /// `e^{jθ₀}`: the rotation of the dq frame at the interval's start.
+    e0: Complex64,
     c0: [f64; 2],
 }
 
@@ -396,12 +397,18 @@ impl FreeSeg {
             a0,
             xp,
             omega,
-            theta0,
+            e0,
             c0: [i_dq0[0] - xp0[0], i_dq0[1] - xp0[1]],
         }
     }
 
+    #[cfg(test)]
     fn eval_dq(&self, tau: f64) -> [f64; 2] {
+        self.eval_dq_rot(tau).0
+    }
+
+    /// The dq currents at `τ` and the frame's rotation over the interval, `e^{jωτ}`.
+    fn eval_dq_rot(&self, tau: f64) -> ([f64; 2], Complex64) {
         let rot = Complex64::from_polar(1.0, self.omega * tau);
         let qt2 = self.q * tau * tau;
         let (c, s) = if qt2.abs() < 1e-8 {
@@ -414,22 +421,32 @@ impl FreeSeg {
             ((r * tau).cosh(), (r * tau).sinh() / r)
         } else {
             let r = (-self.q).sqrt();
-            ((r * tau).cos(), (r * tau).sin() / r)
+            let (sn, cs) = (r * tau).sin_cos();
+            (cs, sn / r)
         };
         let g = (self.mu * tau).exp();
         let nc = [
             self.n[0][0] * self.c0[0] + self.n[0][1] * self.c0[1],
             self.n[1][0] * self.c0[0] + self.n[1][1] * self.c0[1],
         ];
-        [
-            self.a0[0] + (self.xp[0] * rot).re + g * (c * self.c0[0] + s * nc[0]),
-            self.a0[1] + (self.xp[1] * rot).re + g * (c * self.c0[1] + s * nc[1]),
-        ]
+        (
+            [
+                self.a0[0] + (self.xp[0] * rot).re + g * (c * self.c0[0] + s * nc[0]),
+                self.a0[1] + (self.xp[1] * rot).re + g * (c * self.c0[1] + s * nc[1]),
+            ],
+            rot,
+        )
     }
 
+    /// dq and αβ currents at `τ`; the αβ frame angle `θ₀ + ωτ` is applied as the rotation
+    /// `e^{jθ₀} e^{jωτ}`, reusing the `e^{jωτ}` of the dq solution (one sin/cos per call).
     fn eval(&self, tau: f64) -> ([f64; 2], [f64; 2]) {
-        let dq = self.eval_dq(tau);
-        (dq, inverse_park(dq, self.theta0 + self.omega * tau))
+        let (dq, rot) = self.eval_dq_rot(tau);
+        let e = self.e0 * rot;
+        (
+            dq,
+            [e.re * dq[0] - e.im * dq[1], e.im * dq[0] + e.re * dq[1]],
+        )
     }
 }
 
@@ -997,6 +1014,7 @@ impl Engine<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::machines::transforms::inverse_park;
     use crate::machines::inverter::InverterParams;
     use crate::machines::pmsm::PmsmParams;
 
