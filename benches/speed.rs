@@ -14,11 +14,25 @@
 //! MuJoCo lines are skipped.
 //!
 //! `SPEED_BENCH_ONLY=substring` runs only the runs whose label contains it.
+//!
+//! Each run is measured [`REPEATS`] times, bare and recorded alternating, and
+//! the median of each is printed: a shared VM's speed drifts by tens of per
+//! cent within seconds, and the median of alternating repeats keeps one slow
+//! spell from deciding a figure (the `spread` column is the largest over the
+//! smallest recorded µs/step of the repeats).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
 use std::time::Instant;
+
+/// Measurements of each run (bare and recorded, alternating); the median is printed.
+const REPEATS: usize = 3;
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
 
 /// One run of the table.
 struct Spec {
@@ -120,8 +134,8 @@ fn load(spec: &Spec, duration: f64) -> Arc<emvib::model::Model> {
     Arc::new(emvib::model::load(&root().join(spec.file), &sets).expect("model loads"))
 }
 
-/// Bare step loop: (µs/step by wall time, by thread CPU time, RTF by wall).
-fn bare(spec: &Spec, duration: f64) -> (f64, f64, f64) {
+/// Bare step loop: (µs/step by wall time, by thread CPU time).
+fn bare(spec: &Spec, duration: f64) -> (f64, f64) {
     let model = load(spec, duration);
     let sc = model.desc.scenario.clone();
     let (mut w, _, _) = emvib::sim::prepare(model, sc.equilibrium).expect("prepare");
@@ -133,16 +147,12 @@ fn bare(spec: &Spec, duration: f64) -> (f64, f64, f64) {
     }
     let wall = t0.elapsed().as_secs_f64();
     let cpu = thread_cpu_s().zip(c0).map(|(a, b)| a - b).unwrap_or(wall);
-    (
-        1e6 * wall / n as f64,
-        1e6 * cpu / n as f64,
-        n as f64 * sc.dt / wall,
-    )
+    (1e6 * wall / n as f64, 1e6 * cpu / n as f64)
 }
 
-/// `sim::run` with the default recording: (µs/step, RTF), by wall time of the
-/// step loop (recording included, set-up and the final flush not).
-fn recorded(spec: &Spec, duration: f64, dir: &Path) -> (f64, f64) {
+/// `sim::run` with the default recording: µs/step by wall time of the step
+/// loop (recording included, set-up and the final flush not).
+fn recorded(spec: &Spec, duration: f64, dir: &Path) -> f64 {
     let model = load(spec, duration);
     let opts = emvib::sim::RunOptions {
         rrd: Some(dir.join("speed.rrd")),
@@ -151,7 +161,7 @@ fn recorded(spec: &Spec, duration: f64, dir: &Path) -> (f64, f64) {
     };
     let s = emvib::sim::run(model, &opts, None).expect("run");
     assert!(s.failure.is_none(), "{}: {:?}", spec.label, s.failure);
-    (1e6 * s.wall_s / s.steps as f64, s.sim_time / s.wall_s)
+    1e6 * s.wall_s / s.steps as f64
 }
 
 /// Median µs/step of MuJoCo's mj_step on `xml` (None without the package).
@@ -194,8 +204,16 @@ fn main() {
         if quick { "quick" } else { "full" }
     );
     println!(
-        "{:<36} {:>7} {:>10} {:>10} {:>8} {:>11} {:>8} {:>10}",
-        "run", "sim s", "bare µs", "bare CPU", "bare RTF", "rec µs", "rec RTF", "rec/before"
+        "{:<36} {:>7} {:>10} {:>10} {:>8} {:>11} {:>8} {:>10} {:>7}",
+        "run",
+        "sim s",
+        "bare µs",
+        "bare CPU",
+        "bare RTF",
+        "rec µs",
+        "rec RTF",
+        "rec/before",
+        "spread"
     );
     let mut mirror_us: Vec<(&str, f64)> = Vec::new();
     for spec in RUNS {
@@ -209,14 +227,25 @@ fn main() {
         } else {
             spec.duration.0
         };
-        let (us, cpu_us, rtf) = bare(spec, duration);
-        let (rec_us, rec_rtf) = recorded(spec, duration, &dir);
+        let (mut b_us, mut b_cpu, mut r_us) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..REPEATS {
+            let (us, cpu_us) = bare(spec, duration);
+            b_us.push(us);
+            b_cpu.push(cpu_us);
+            r_us.push(recorded(spec, duration, &dir));
+        }
+        let spread = r_us.iter().fold(0.0f64, |m, &v| m.max(v))
+            / r_us.iter().fold(f64::INFINITY, |m, &v| m.min(v));
+        let (us, cpu_us, rec_us) = (median(&mut b_us), median(&mut b_cpu), median(&mut r_us));
+        // Simulated over wall time: dt / (µs/step).
+        let dt_us = 1e6 * load(spec, duration).desc.scenario.dt;
+        let (rtf, rec_rtf) = (dt_us / us, dt_us / rec_us);
         let ratio = spec
             .reference_us
             .map(|r| format!("{:.2}", rec_us / r))
             .unwrap_or_else(|| "-".into());
         println!(
-            "{:<36} {duration:>7.2} {us:>10.2} {cpu_us:>10.2} {rtf:>8.2} {rec_us:>11.2} {rec_rtf:>8.2} {ratio:>10}",
+            "{:<36} {duration:>7.2} {us:>10.2} {cpu_us:>10.2} {rtf:>8.2} {rec_us:>11.2} {rec_rtf:>8.2} {ratio:>10} {spread:>7.2}",
             spec.label
         );
         for &xml in spec.mujoco_xml {

@@ -1014,9 +1014,9 @@ impl Engine<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machines::transforms::inverse_park;
     use crate::machines::inverter::InverterParams;
     use crate::machines::pmsm::PmsmParams;
+    use crate::machines::transforms::inverse_park;
 
     fn machine(lq_scale: f64) -> PmsmMachine {
         let mut p = PmsmParams::six_by_six_iwm();
