@@ -9,9 +9,11 @@
 //! shortened (scale-free numbers: µs/step, RTF); `quick` shortens them more.
 //!
 //! MuJoCo anchor: when `python3 -c 'import mujoco'` works, the two MJCF mirrors
-//! in benches/mujoco/ are timed by benches/mujoco/bench_mj.py in the same run
-//! and the emvib/MuJoCo step-cost ratio is printed; without the package the
-//! MuJoCo lines are skipped.
+//! in benches/mujoco/ are timed by benches/mujoco/bench_mj.py right after
+//! each repeat of the matching emvib run's bare loop, so that the two share
+//! the machine's state of the moment, and the median of the per-repeat
+//! emvib/MuJoCo step-cost ratios is printed with their range; without the
+//! package the MuJoCo lines are skipped.
 //!
 //! `SPEED_BENCH_ONLY=substring` runs only the runs whose label contains it.
 //!
@@ -215,7 +217,21 @@ fn main() {
         "rec/before",
         "spread"
     );
-    let mut mirror_us: Vec<(&str, f64)> = Vec::new();
+    let wants_mujoco = RUNS.iter().any(|spec| {
+        !spec.mujoco_xml.is_empty()
+            && only
+                .as_ref()
+                .is_none_or(|o| spec.label.contains(o.as_str()))
+    });
+    let mujoco_ok = wants_mujoco && mujoco_available();
+    if wants_mujoco && !mujoco_ok {
+        println!(
+            "MuJoCo: python package `mujoco` not found; skipped (pip install mujoco to compare)"
+        );
+    }
+    let mj_steps = if quick { 5000 } else { 20000 };
+    // Per mirror: (xml, MuJoCo µs/step per repeat, emvib/MuJoCo per repeat, version).
+    let mut anchors: Vec<(&str, Vec<f64>, Vec<f64>, String)> = Vec::new();
     for spec in RUNS {
         if let Some(o) = &only {
             if !spec.label.contains(o.as_str()) {
@@ -228,10 +244,23 @@ fn main() {
             spec.duration.0
         };
         let (mut b_us, mut b_cpu, mut r_us) = (Vec::new(), Vec::new(), Vec::new());
+        let first_anchor = anchors.len();
+        if mujoco_ok {
+            for &xml in spec.mujoco_xml {
+                anchors.push((xml, Vec::new(), Vec::new(), String::new()));
+            }
+        }
         for _ in 0..REPEATS {
             let (us, cpu_us) = bare(spec, duration);
             b_us.push(us);
             b_cpu.push(cpu_us);
+            for a in anchors[first_anchor..].iter_mut() {
+                if let Some((mj, version)) = mujoco(a.0, mj_steps) {
+                    a.1.push(mj);
+                    a.2.push(us / mj);
+                    a.3 = version;
+                }
+            }
             r_us.push(recorded(spec, duration, &dir));
         }
         let spread = r_us.iter().fold(0.0f64, |m, &v| m.max(v))
@@ -248,26 +277,23 @@ fn main() {
             "{:<36} {duration:>7.2} {us:>10.2} {cpu_us:>10.2} {rtf:>8.2} {rec_us:>11.2} {rec_rtf:>8.2} {ratio:>10} {spread:>7.2}",
             spec.label
         );
-        for &xml in spec.mujoco_xml {
-            mirror_us.push((xml, us));
-        }
     }
-    // MuJoCo on the mirrors, same run.
-    if mirror_us.is_empty() {
-    } else if !mujoco_available() {
-        println!(
-            "MuJoCo: python package `mujoco` not found; skipped (pip install mujoco to compare)"
-        );
-    } else {
-        for (xml, us) in mirror_us {
-            match mujoco(xml, if quick { 5000 } else { 20000 }) {
-                Some((mj, version)) => println!(
-                    "MuJoCo {version} {xml}: {mj:.2} µs/step; emvib (bare) {us:.2} µs/step; emvib/MuJoCo {:.2}",
-                    us / mj
-                ),
-                None => println!("MuJoCo {xml}: the script failed"),
-            }
+    // MuJoCo on the mirrors, timed beside each repeat of the emvib run.
+    for (xml, mut mj, mut ratio, version) in anchors {
+        if mj.is_empty() {
+            println!("MuJoCo {xml}: the script failed");
+            continue;
         }
+        let (lo, hi) = (
+            ratio.iter().fold(f64::INFINITY, |m, &v| m.min(v)),
+            ratio.iter().fold(0.0f64, |m, &v| m.max(v)),
+        );
+        println!(
+            "MuJoCo {version} {xml}: {:.2} µs/step (median of {}); emvib/MuJoCo {:.2} (median of the per-repeat ratios, range {lo:.2}–{hi:.2})",
+            median(&mut mj),
+            mj.len(),
+            median(&mut ratio)
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
