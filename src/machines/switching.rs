@@ -442,11 +442,8 @@ impl FreeSeg {
     /// `e^{jθ₀} e^{jωτ}`, reusing the `e^{jωτ}` of the dq solution (one sin/cos per call).
     fn eval(&self, tau: f64) -> ([f64; 2], [f64; 2]) {
         let (dq, rot) = self.eval_dq_rot(tau);
-        let e = self.e0 * rot;
-        (
-            dq,
-            [e.re * dq[0] - e.im * dq[1], e.im * dq[0] + e.re * dq[1]],
-        )
+        let ab = self.e0 * rot * Complex64::new(dq[0], dq[1]);
+        (dq, [ab.re, ab.im])
     }
 }
 
