@@ -125,6 +125,7 @@ pub(super) fn assemble(model: Arc<Model>) -> Result<World> {
     let handles = insert_bodies(&model, &mut phys)?;
     let dofs = dof_layout(&model, &mut phys, &handles);
     let loops = insert_loops(&model, &mut phys, &handles)?;
+    constraint_solves_by_inverse(&loops, &mut phys, &handles);
     let (mut elements, n_slots) = build_elements(&model)?;
     add_urdf_damping(&model, &mut elements);
     let inputs = build_inputs(&model, &mut elements)?;
@@ -419,6 +420,27 @@ fn insert_loops(
         });
     }
     Ok(loops)
+}
+
+/// Multibodies that carry loop-closure rows form the explicit inverse of their
+/// mass matrix once per step: each row's `M⁻¹ Jᵀ` is then a matrix–vector
+/// product instead of a substitution (the six-by-six's body multibody has 42
+/// rows on one 12-DoF matrix). The same solution up to rounding
+/// (`Multibody::set_constraint_solves_by_inverse`, vendor/README.md).
+fn constraint_solves_by_inverse(
+    loops: &[LoopInfo],
+    phys: &mut PhysicsWorld,
+    handles: &[RigidBodyHandle],
+) {
+    for l in loops {
+        for b in [l.body1, l.body2] {
+            if let Some(id) = phys.multibody_joints.rigid_body_link(handles[b]).copied() {
+                if let Some(mb) = phys.multibody_joints.get_multibody_mut(id.multibody) {
+                    mb.set_constraint_solves_by_inverse(true);
+                }
+            }
+        }
+    }
 }
 
 /// Every `[elements.NAME]` through its registered kind; the number of road slots.
