@@ -128,11 +128,13 @@ pub(crate) fn simpson_weight(i: usize, n: usize) -> f64 {
 /// A vectorised routine that returns with non-zero upper register halves
 /// (faer's eigen-solver kernels, used by the step check, do) leaves the core
 /// in a state where every later legacy-SSE instruction — the f64 code of
-/// emvib and rapier, compiled for baseline x86-64 — carries a false
-/// dependency on those halves (the SSE/AVX transition penalty of Intel
-/// cores), until something clears them. One eigen-decomposition in the
-/// middle of a coupled-EV run made every later step 12–14 % slower (one
-/// core, the bench in `README.md`, Speed). `vzeroupper` leaves the low
+/// emvib and rapier when compiled for baseline x86-64 (`RUSTFLAGS=""`; the
+/// default x86-64-v3 build of `.cargo/config.toml` emits VEX-encoded code,
+/// which has no such penalty) — carries a false dependency on those halves
+/// (the SSE/AVX transition penalty of Intel cores), until something clears
+/// them. In a baseline build, one eigen-decomposition in the middle of a
+/// coupled-EV run made every later step 12–14 % slower (one core, the bench
+/// in `README.md`, Speed). `vzeroupper` leaves the low
 /// 128 bits, the only part SSE code uses, untouched; it costs about a cycle.
 /// [`crate::world::World::step`] calls it first, so whatever ran before on
 /// the thread cannot slow the step.
