@@ -13,7 +13,9 @@
 //! each repeat of the matching emvib run's bare loop, so that the two share
 //! the machine's state of the moment, and the median of the per-repeat
 //! emvib/MuJoCo step-cost ratios is printed with their range; without the
-//! package the MuJoCo lines are skipped.
+//! package the MuJoCo lines are skipped. A mirror is measured
+//! [`MIRROR_REPEATS`] times, and both sides of each ratio are the median of
+//! [`MIRROR_RUNS`] back-to-back runs (the script's `--repeat`).
 //!
 //! `SPEED_BENCH_ONLY=substring` runs only the runs whose label contains it.
 //!
@@ -30,6 +32,14 @@ use std::time::Instant;
 
 /// Measurements of each run (bare and recorded, alternating); the median is printed.
 const REPEATS: usize = 3;
+
+/// Repeats of a MuJoCo mirror: each pairs one MuJoCo timing with the emvib bare
+/// timing taken just before it, and the ratio printed is the median of the pairs.
+const MIRROR_REPEATS: usize = 5;
+
+/// Runs behind each side of a mirror's ratio, emvib and MuJoCo alternating; each
+/// side is the median of its runs.
+const MIRROR_RUNS: usize = 3;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -166,26 +176,62 @@ fn recorded(spec: &Spec, duration: f64, dir: &Path) -> f64 {
     1e6 * s.wall_s / s.steps as f64
 }
 
-/// Median µs/step of MuJoCo's mj_step on `xml` (None without the package).
-fn mujoco(xml: &str, nsteps: usize) -> Option<(f64, String)> {
-    let script = root().join("benches/mujoco/bench_mj.py");
-    let out = Command::new("python3")
-        .arg(&script)
-        .arg(root().join(xml))
-        .arg(nsteps.to_string())
-        .args(["--mode", "nstep", "--repeat", "3", "--print"])
-        .output()
-        .ok()?;
-    if !out.status.success() {
-        return None;
+/// MuJoCo's `mj_step` on one mirror, timed by benches/mujoco/bench_mj.py in
+/// `--serve` mode: the model is loaded once, and each [`Self::time`] is one run
+/// of `nsteps` steps, so the runs alternate with emvib's within a fraction of a
+/// second (no Python start between them).
+struct Mujoco {
+    child: std::process::Child,
+    out: std::io::BufReader<std::process::ChildStdout>,
+    version: String,
+}
+
+impl Mujoco {
+    /// Starts the script on `xml` (None if it does not start or load the model).
+    fn start(xml: &str, nsteps: usize) -> Option<Self> {
+        use std::io::BufRead;
+        use std::process::Stdio;
+        let mut child = Command::new("python3")
+            .arg(root().join("benches/mujoco/bench_mj.py"))
+            .arg(root().join(xml))
+            .arg(nsteps.to_string())
+            .arg("--serve")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .ok()?;
+        let mut out = std::io::BufReader::new(child.stdout.take()?);
+        let mut line = String::new();
+        out.read_line(&mut line).ok()?;
+        let v: serde_json::Value = serde_json::from_str(&line).ok()?;
+        let version = v["version"].as_str()?.to_string();
+        Some(Self {
+            child,
+            out,
+            version,
+        })
     }
-    let text = String::from_utf8_lossy(&out.stdout);
-    let line = text
-        .lines()
-        .rev()
-        .find(|l| l.trim_start().starts_with('{'))?;
-    let v: serde_json::Value = serde_json::from_str(line).ok()?;
-    Some((v["median_us"].as_f64()?, v["version"].as_str()?.to_string()))
+
+    /// One timed run: µs per step (None if the script failed).
+    fn time(&mut self) -> Option<f64> {
+        use std::io::{BufRead, Write};
+        let stdin = self.child.stdin.as_mut()?;
+        stdin.write_all(b"run\n").ok()?;
+        stdin.flush().ok()?;
+        let mut line = String::new();
+        self.out.read_line(&mut line).ok()?;
+        let v: serde_json::Value = serde_json::from_str(&line).ok()?;
+        v["us_per_step"].as_f64()
+    }
+}
+
+impl Drop for Mujoco {
+    fn drop(&mut self) {
+        // End of input ends the script.
+        drop(self.child.stdin.take());
+        let _ = self.child.wait();
+    }
 }
 
 fn mujoco_available() -> bool {
@@ -250,19 +296,47 @@ fn main() {
                 anchors.push((xml, Vec::new(), Vec::new(), String::new()));
             }
         }
-        for _ in 0..REPEATS {
-            let (us, cpu_us) = bare(spec, duration);
+        // One MuJoCo process per mirror model, kept for all repeats.
+        let mut servers: Vec<Option<Mujoco>> = anchors[first_anchor..]
+            .iter()
+            .map(|a| Mujoco::start(a.0, mj_steps))
+            .collect();
+        let mirror = !servers.is_empty();
+        let repeats = if mirror { MIRROR_REPEATS } else { REPEATS };
+        for _ in 0..repeats {
+            // A mirror's repeat: MIRROR_RUNS emvib bare runs, each followed by one
+            // MuJoCo run per model; each side of a ratio is the median of its runs.
+            let runs = if mirror { MIRROR_RUNS } else { 1 };
+            let (mut us_runs, mut cpu_runs) = (Vec::new(), Vec::new());
+            let mut mj_runs: Vec<Vec<f64>> = vec![Vec::new(); servers.len()];
+            for _ in 0..runs {
+                let (us, cpu_us) = bare(spec, duration);
+                us_runs.push(us);
+                cpu_runs.push(cpu_us);
+                for (server, runs) in servers.iter_mut().zip(mj_runs.iter_mut()) {
+                    if let Some(t) = server.as_mut().and_then(Mujoco::time) {
+                        runs.push(t);
+                    }
+                }
+            }
+            let (us, cpu_us) = (median(&mut us_runs), median(&mut cpu_runs));
             b_us.push(us);
             b_cpu.push(cpu_us);
-            for a in anchors[first_anchor..].iter_mut() {
-                if let Some((mj, version)) = mujoco(a.0, mj_steps) {
+            for ((a, server), runs) in anchors[first_anchor..]
+                .iter_mut()
+                .zip(&servers)
+                .zip(mj_runs.iter_mut())
+            {
+                if let (Some(server), false) = (server, runs.is_empty()) {
+                    let mj = median(runs);
                     a.1.push(mj);
                     a.2.push(us / mj);
-                    a.3 = version;
+                    a.3 = server.version.clone();
                 }
             }
             r_us.push(recorded(spec, duration, &dir));
         }
+        servers.clear();
         let spread = r_us.iter().fold(0.0f64, |m, &v| m.max(v))
             / r_us.iter().fold(f64::INFINITY, |m, &v| m.min(v));
         let (us, cpu_us, rec_us) = (median(&mut b_us), median(&mut b_cpu), median(&mut r_us));

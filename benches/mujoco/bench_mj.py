@@ -5,6 +5,10 @@ mujoco.__version__ it ran). Print-free unless
 loop:  a Python for-loop calling mujoco.mj_step(m, d) NSTEPS times (timed with
        time.perf_counter around the loop only);
 nstep: one call mujoco.mj_step(m, d, nstep=NSTEPS) (the loop runs in C).
+--serve: print {"version": ...} once the model is loaded, then time one run per
+       line read from standard input and print {"us_per_step": ...} for it, until
+       end of input (benches/speed.rs alternates these runs with emvib's, without
+       a Python start between them).
 The state starts at the model's equilibrium keyframe "eq" with a small
 deterministic velocity kick (body heave 0.1 m/s, 0.01 on every dof) so the
 dynamics are not at rest; 500 untimed warm-up steps come first."""
@@ -15,8 +19,27 @@ ap.add_argument('xml'); ap.add_argument('nsteps', type=int)
 ap.add_argument('--mode', default='nstep', choices=['loop', 'nstep'])
 ap.add_argument('--repeat', type=int, default=1)
 ap.add_argument('--print', action='store_true'); ap.add_argument('--json')
+ap.add_argument('--serve', action='store_true')
 a = ap.parse_args()
 m = mujoco.MjModel.from_xml_path(a.xml); d = mujoco.MjData(m)
+
+
+def timed_run():
+    """One timing from the kicked equilibrium: µs per step."""
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.qvel[:] = 0.01
+    d.qvel[2 if m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE else 1] = 0.1
+    mujoco.mj_step(m, d, nstep=500)
+    t0 = time.perf_counter()
+    mujoco.mj_step(m, d, nstep=a.nsteps)
+    return (time.perf_counter() - t0) / a.nsteps * 1e6
+
+
+if a.serve:
+    print(json.dumps(dict(version=mujoco.__version__)), flush=True)
+    for _ in sys.stdin:
+        print(json.dumps(dict(us_per_step=timed_run())), flush=True)
+    sys.exit(0)
 res = []
 for r in range(a.repeat):
     mujoco.mj_resetDataKeyframe(m, d, 0)

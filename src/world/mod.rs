@@ -168,14 +168,15 @@ impl World {
                         unreachable!()
                     };
                     let mb = mbs.get_multibody(mi).expect("multibody exists");
-                    let j = mb.body_jacobian(link);
-                    let v = mb.generalized_velocity();
                     // Twist J v, column by column (as nalgebra's product,
-                    // without allocating its result).
+                    // without allocating its result); J is 6 × ndofs,
+                    // column-major.
+                    let j = mb.body_jacobian(link).as_slice();
+                    let v = mb.generalized_velocity();
                     let mut tw = [0.0; 6];
-                    for (c, &vc) in v.iter().enumerate() {
-                        for (r, t) in tw.iter_mut().enumerate() {
-                            *t += j[(r, c)] * vc;
+                    for (jc, &vc) in j.chunks_exact(6).zip(v.iter()) {
+                        for (t, &jrc) in tw.iter_mut().zip(jc) {
+                            *t += jrc * vc;
                         }
                     }
                     BodyState {
