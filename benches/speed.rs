@@ -9,13 +9,13 @@
 //! shortened (scale-free numbers: µs/step, RTF); `quick` shortens them more.
 //!
 //! MuJoCo anchor: when `python3 -c 'import mujoco'` works, the two MJCF mirrors
-//! in benches/mujoco/ are timed by benches/mujoco/bench_mj.py right after
-//! each repeat of the matching emvib run's bare loop, so that the two share
-//! the machine's state of the moment, and the median of the per-repeat
-//! emvib/MuJoCo step-cost ratios is printed with their range; without the
-//! package the MuJoCo lines are skipped. A mirror is measured
-//! [`MIRROR_REPEATS`] times, and both sides of each ratio are the median of
-//! [`MIRROR_RUNS`] back-to-back runs (the script's `--repeat`).
+//! in benches/mujoco/ are timed by benches/mujoco/bench_mj.py (`--serve`: one
+//! Python process per mirror model) alternating with the matching emvib run's
+//! bare loop, so that the two share the machine's state of the moment: each of
+//! [`MIRROR_REPEATS`] repeats takes [`MIRROR_RUNS`] runs of each side, and its
+//! ratio is the median emvib run over the median MuJoCo run. The median of the
+//! per-repeat emvib/MuJoCo step-cost ratios is printed with their range;
+//! without the package the MuJoCo lines are skipped.
 //!
 //! `SPEED_BENCH_ONLY=substring` runs only the runs whose label contains it.
 //!
@@ -33,8 +33,8 @@ use std::time::Instant;
 /// Measurements of each run (bare and recorded, alternating); the median is printed.
 const REPEATS: usize = 3;
 
-/// Repeats of a MuJoCo mirror: each pairs one MuJoCo timing with the emvib bare
-/// timing taken just before it, and the ratio printed is the median of the pairs.
+/// Repeats of a MuJoCo mirror, each giving one emvib/MuJoCo ratio; the median of
+/// the ratios is printed.
 const MIRROR_REPEATS: usize = 5;
 
 /// Runs behind each side of a mirror's ratio, emvib and MuJoCo alternating; each
@@ -336,6 +336,7 @@ fn main() {
             }
             r_us.push(recorded(spec, duration, &dir));
         }
+        // End the MuJoCo processes before the next run is timed.
         servers.clear();
         let spread = r_us.iter().fold(0.0f64, |m, &v| m.max(v))
             / r_us.iter().fold(f64::INFINITY, |m, &v| m.min(v));

@@ -25,23 +25,7 @@ m = mujoco.MjModel.from_xml_path(a.xml); d = mujoco.MjData(m)
 
 
 def timed_run():
-    """One timing from the kicked equilibrium: µs per step."""
-    mujoco.mj_resetDataKeyframe(m, d, 0)
-    d.qvel[:] = 0.01
-    d.qvel[2 if m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE else 1] = 0.1
-    mujoco.mj_step(m, d, nstep=500)
-    t0 = time.perf_counter()
-    mujoco.mj_step(m, d, nstep=a.nsteps)
-    return (time.perf_counter() - t0) / a.nsteps * 1e6
-
-
-if a.serve:
-    print(json.dumps(dict(version=mujoco.__version__)), flush=True)
-    for _ in sys.stdin:
-        print(json.dumps(dict(us_per_step=timed_run())), flush=True)
-    sys.exit(0)
-res = []
-for r in range(a.repeat):
+    """One timing (--mode) from the kicked equilibrium: µs per step."""
     mujoco.mj_resetDataKeyframe(m, d, 0)
     d.qvel[:] = 0.01
     d.qvel[2 if m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE else 1] = 0.1
@@ -57,7 +41,15 @@ for r in range(a.repeat):
         t0 = time.perf_counter()
         mujoco.mj_step(m, d, nstep=n)
         t1 = time.perf_counter()
-    res.append((t1 - t0) / n * 1e6)
+    return (t1 - t0) / n * 1e6
+
+
+if a.serve:
+    print(json.dumps(dict(version=mujoco.__version__)), flush=True)
+    for _ in sys.stdin:
+        print(json.dumps(dict(us_per_step=timed_run())), flush=True)
+    sys.exit(0)
+res = [timed_run() for _ in range(a.repeat)]
 if a.print or a.json:
     # solver work, measured after the timing (untimed): mean iterations per step
     it = []
